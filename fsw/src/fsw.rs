@@ -536,6 +536,7 @@ impl<P: TrajectoryPlanner, S: ConicSolver> FlightSoftware<P, S> {
         let reference = match self.trajectory.sample(t_s) {
             Some(node) if !past_plan => node,
             _ => {
+                self.law.reset_tracking();
                 let g = self.config.guidance();
                 Node {
                     t_s,

@@ -179,6 +179,12 @@ pub struct Guidance {
     pub aero_cone_min_deg: f64,
     /// Largest aerodynamic-cone angle, deg.
     pub aero_cone_max_deg: f64,
+    /// Enables the approach funnel (horizontal speed bound growing with height).
+    pub funnel_enabled: bool,
+    /// Horizontal speed allowed at the target height, m/s.
+    pub funnel_speed_mps: f64,
+    /// Growth of the allowed horizontal speed with height, 1/s.
+    pub funnel_rate_hz: f64,
     /// Time-of-flight bounds and cold-start guess, s.
     pub tf_min_s: f64,
     /// Upper time-of-flight bound, s.
@@ -203,6 +209,10 @@ pub struct Guidance {
     pub objective_tol: f64,
     /// Guidance update period in flight, s (the paper: 10 s).
     pub update_period_s: f64,
+    /// Height of the landing gate above the target, m: the plan ends there with the target
+    /// velocity and the terminal law flies the last metres at that sink rate (0: the plan
+    /// ends on the pad, as in the paper).
+    pub gate_alt_m: f64,
 }
 
 impl Default for Scenario {
@@ -265,13 +275,19 @@ impl Default for Guidance {
         Self {
             nodes: g.nodes,
             objective: "min_fuel".into(),
-            c_aero: "fixed".into(),
+            // The guidance's drag model follows the onboard C_D(M) table at alpha = 180 deg
+            // (the paper's "adapted" mode, our default): the table below is this project's
+            // Newtonian database, scaled to S = 7.14 m^2, the default plant's database.
+            c_aero: "adapted".into(),
             c_aero_fixed: 0.82,
             c_aero_supersonic: 2.0,
             c_aero_subsonic: 1.7,
             mach_switch_width: 0.1,
-            cd_table_mach: vec![0.0, 1.0, 1.05, 6.0],
-            cd_table_cd: vec![1.7, 1.7, 2.0, 2.0],
+            cd_table_mach: vec![0.8, 1.0, 1.2, 1.6, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0],
+            cd_table_cd: vec![
+                1.1568, 1.2608, 1.3801, 1.5472, 1.6381, 1.7003, 1.7353, 1.7569, 1.7710, 1.7808,
+                1.7878,
+            ],
             // The 6-DoF flight needs the thrust near the airflow at high dynamic pressure
             // (docs/guidance.md, aerodynamic cone): the cone replaces the 45 deg pointing
             // limit of the 3-DoF studies, which stays as a loose 80 deg bound.
@@ -282,12 +298,19 @@ impl Default for Guidance {
             thrust_rate_max_dps: g.thrust_rate_max_rps.to_degrees(),
             thrust_slew_limit_enabled: g.thrust_slew_limit_enabled,
             thrust_slew_max_nps: g.thrust_slew_max_nps,
-            terminal_vertical_thrust: g.terminal_vertical_thrust,
+            // The plan ends upright, so the attitude loop does not have to rotate the vehicle
+            // in the last seconds.
+            terminal_vertical_thrust: true,
             aero_cone_enabled: true,
             aero_cone_deg_kpa: g.aero_cone_deg_kpa,
             aero_cone_min_deg: g.aero_cone_min_deg,
             aero_cone_max_deg: g.aero_cone_max_deg,
-            tf_min_s: g.tf_min_s,
+            funnel_enabled: true,
+            funnel_speed_mps: g.funnel_speed_mps,
+            funnel_rate_hz: g.funnel_rate_hz,
+            // Re-plans continue down to the terminal altitude, where the plan has only a few
+            // seconds left: a 10 s floor makes them infeasible there.
+            tf_min_s: 3.0,
             tf_max_s: g.tf_max_s,
             tf_guess_s: g.tf_guess_s,
             max_iterations: g.max_iterations,
@@ -299,6 +322,7 @@ impl Default for Guidance {
             vc_tol: g.vc_tol,
             objective_tol: g.objective_tol,
             update_period_s: 10.0,
+            gate_alt_m: 10.0,
         }
     }
 }
@@ -503,6 +527,7 @@ impl Scenario {
             ));
         }
         check_range(g.update_period_s, "guidance.update_period_s", 0.1, 1000.0)?;
+        check_range(g.gate_alt_m, "guidance.gate_alt_m", 0.0, 1000.0)?;
         // Everything else is checked by the flight software's own validation, mapped back
         // to the scenario key.
         let settings = self.guidance_settings()?;
@@ -572,10 +597,17 @@ impl Scenario {
         s.aero_cone_deg_kpa = g.aero_cone_deg_kpa;
         s.aero_cone_min_deg = g.aero_cone_min_deg;
         s.aero_cone_max_deg = g.aero_cone_max_deg;
+        s.funnel_enabled = g.funnel_enabled;
+        s.funnel_speed_mps = g.funnel_speed_mps;
+        s.funnel_rate_hz = g.funnel_rate_hz;
         s.tf_min_s = g.tf_min_s;
         s.tf_max_s = g.tf_max_s;
         s.tf_guess_s = g.tf_guess_s;
-        s.target_r_i_m = self.target.position_m;
+        s.target_r_i_m = [
+            self.target.position_m[0] + g.gate_alt_m,
+            self.target.position_m[1],
+            self.target.position_m[2],
+        ];
         s.target_v_i_mps = self.target.velocity_mps;
         s.max_iterations = g.max_iterations;
         s.substeps = g.substeps;
@@ -610,6 +642,8 @@ fn scenario_key(field: &str) -> &str {
         "aero_cone_deg_kpa" => "guidance.aero_cone_deg_kpa",
         "aero_cone_min_deg" => "guidance.aero_cone_min_deg",
         "aero_cone_max_deg" => "guidance.aero_cone_max_deg",
+        "funnel_speed_mps" => "guidance.funnel_speed_mps",
+        "funnel_rate_hz" => "guidance.funnel_rate_hz",
         "tf_min_s" => "guidance.tf_min_s",
         "tf_max_s" => "guidance.tf_max_s",
         "tf_guess_s" => "guidance.tf_guess_s",

@@ -29,6 +29,25 @@ pub struct ControlInput {
     pub qbar_pa: f64,
 }
 
+/// Dynamic pressure above which the tracking correction is limited to the configured
+/// `tracking_max_accel_mps2`, Pa. Below it the limit grows as `Q_TRACK_FULL_PA / q`, up to
+/// [`TRACK_LOW_Q_FACTOR`] times the configured value: a correction turns the thrust off the
+/// airflow, which costs trim authority and unmodelled lift only at high dynamic pressure,
+/// while near the ground the plan's last seconds need the larger correction.
+pub const Q_TRACK_FULL_PA: f64 = 20_000.0;
+/// Largest growth of the tracking-correction limit at low dynamic pressure.
+pub const TRACK_LOW_Q_FACTOR: f64 = 4.0;
+
+/// Tracking-correction limit at dynamic pressure `qbar_pa`, m/s^2.
+pub fn tracking_accel_limit(configured_mps2: f64, qbar_pa: f64) -> f64 {
+    let factor = if qbar_pa > Q_TRACK_FULL_PA / TRACK_LOW_Q_FACTOR {
+        (Q_TRACK_FULL_PA / qbar_pa).clamp(1.0, TRACK_LOW_Q_FACTOR)
+    } else {
+        TRACK_LOW_Q_FACTOR
+    };
+    configured_mps2 * factor
+}
+
 /// What the law commands.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ControlOutput {
@@ -104,6 +123,12 @@ impl ControlLaw {
         self.yaw.reset();
     }
 
+    /// Clears the translational tracking integral (when no plan is being tracked, so that
+    /// an integral built up on the last plan does not bias the terminal law).
+    pub fn reset_tracking(&mut self) {
+        self.track_integral = [0.0; 3];
+    }
+
     /// Integrator states (pitch, yaw), rad s.
     pub fn integrals(&self) -> [f64; 2] {
         [self.pitch.integral(), self.yaw.integral()]
@@ -142,8 +167,9 @@ impl ControlLaw {
                 scale(self.track_integral, control.tracking_ki),
             );
             let a = norm(accel);
-            let accel = if a > control.tracking_max_accel_mps2 && a > 0.0 {
-                scale(accel, control.tracking_max_accel_mps2 / a)
+            let a_max = tracking_accel_limit(control.tracking_max_accel_mps2, input.qbar_pa);
+            let accel = if a > a_max && a > 0.0 {
+                scale(accel, a_max / a)
             } else {
                 accel
             };

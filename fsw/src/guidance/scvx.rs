@@ -102,6 +102,9 @@ pub struct CallStats {
     pub iterations: usize,
     /// Rejected candidate steps.
     pub rejected: usize,
+    /// The call ended on a failed subproblem around an accepted, dynamically feasible
+    /// iterate, which was returned as converged (see `docs/guidance.md`).
+    pub stalled: bool,
     /// Per-iteration log (first `iterations` entries).
     pub log: [IterationRecord; MAX_SCVX_ITERATIONS],
     /// Time of flight of the final iterate, s.
@@ -126,6 +129,7 @@ impl CallStats {
         warm_started: false,
         iterations: 0,
         rejected: 0,
+        stalled: false,
         log: [IterationRecord::EMPTY; MAX_SCVX_ITERATIONS],
         tf_s: 0.0,
         final_mass_kg: 0.0,
@@ -190,6 +194,8 @@ struct Nd {
     objective: Objective,
     w_vc: f64,
     aero: Option<AeroCone>,
+    /// Approach funnel `|v_yz - v_t,yz| <= c0 + c1 (h - h_t)` (nondimensional `c0`, `c1`).
+    funnel: Option<(f64, f64)>,
 }
 
 /// The aerodynamic cone's constants (see `GuidanceSettings::aero_cone_enabled`).
@@ -233,6 +239,15 @@ impl AeroCone {
 /// improves is accepted by the filter test.
 const FILTER_DEFECT_FACTOR: f64 = 100.0;
 
+/// A call whose subproblem fails around an accepted iterate with a nonlinear defect below
+/// this multiple of `vc_tol` returns that iterate as converged (the defect is relative to the
+/// distance to the target: 10 x 1e-6 is 0.3 m at 30 km).
+const STALL_DEFECT_FACTOR: f64 = 10.0;
+
+/// The aerodynamic cones stop following the iterates once an accepted iterate's nonlinear
+/// defect is below this multiple of `vc_tol` (or after the first rejected step).
+const CONE_FREEZE_DEFECT_FACTOR: f64 = 100.0;
+
 const fn col_x(k: usize) -> usize {
     10 * k
 }
@@ -255,7 +270,14 @@ fn norm3(v: &[f64]) -> f64 {
 }
 
 /// Writes every row of the subproblem (same sequence in pattern and value passes).
-fn emit(em: &mut Emitter<'_>, nd: &Nd, it: &Iterate, radius: f64, pattern: bool) {
+fn emit(
+    em: &mut Emitter<'_>,
+    nd: &Nd,
+    it: &Iterate,
+    cone: &[ConeNode; MAX_NODES],
+    radius: f64,
+    pattern: bool,
+) {
     let k = nd.k;
     let sig = col_sigma(k);
     let mut n_zero = 0;
@@ -366,9 +388,8 @@ fn emit(em: &mut Emitter<'_>, nd: &Nd, it: &Iterate, radius: f64, pattern: bool)
         }
     }
     // Aerodynamic cone: sec(angle) (d . u) >= |u| with d = -v / |v| of the previous iterate.
-    if let Some(aero) = &nd.aero {
-        for j in 0..k {
-            let (d, sec) = aero.at(&it.x[j]);
+    if nd.aero.is_some() {
+        for (j, &(d, sec)) in cone.iter().enumerate().take(k) {
             for l in 0..NU {
                 em.e(col_u(j) + l, -sec * d[l]);
             }
@@ -391,6 +412,20 @@ fn emit(em: &mut Emitter<'_>, nd: &Nd, it: &Iterate, radius: f64, pattern: bool)
             em.end_row(-nd.r_t[1]);
             em.e(col_x(j) + 3, -1.0);
             em.end_row(-nd.r_t[2]);
+            if pattern {
+                em.cone(Cone::SecondOrder(3));
+            }
+        }
+    }
+    // Approach funnel.
+    if let Some((c0, c1)) = nd.funnel {
+        for j in 1..k {
+            em.e(col_x(j) + 1, -c1);
+            em.end_row(c0 - c1 * nd.r_t[0]);
+            em.e(col_x(j) + 5, -1.0);
+            em.end_row(-nd.v_t[1]);
+            em.e(col_x(j) + 6, -1.0);
+            em.end_row(-nd.v_t[2]);
             if pattern {
                 em.cone(Cone::SecondOrder(3));
             }
@@ -477,7 +512,14 @@ pub struct Scvx {
     scratch: Trajectory,
     stats: CallStats,
     c_base: [f64; MAX_VARS],
+    cone: [ConeNode; MAX_NODES],
+    /// The cones with which the current reference was computed.
+    cone_ref: [ConeNode; MAX_NODES],
 }
+
+/// Axis (unit anti-airspeed direction) and secant of the half-angle of the aerodynamic cone
+/// at one node.
+type ConeNode = ([f64; 3], f64);
 
 impl Scvx {
     /// A planner with the given settings (validated at each call).
@@ -495,6 +537,8 @@ impl Scvx {
             scratch: Trajectory::new(),
             stats: CallStats::EMPTY,
             c_base: [0.0; MAX_VARS],
+            cone: [([1.0, 0.0, 0.0], 1.0); MAX_NODES],
+            cone_ref: [([1.0, 0.0, 0.0], 1.0); MAX_NODES],
         }
     }
 
@@ -676,6 +720,15 @@ impl Scvx {
         sample_ok
     }
 
+    /// Re-centres the aerodynamic cones on the airspeed of iterate `which`.
+    fn update_cone(&mut self, nd: &Nd, which: usize) {
+        if let Some(aero) = &nd.aero {
+            for (c, x) in self.cone.iter_mut().zip(&self.iter[which].x).take(nd.k) {
+                *c = aero.at(x);
+            }
+        }
+    }
+
     /// Discretises iterate `which` and evaluates its merit; `false` on non-finite values.
     fn discretise(&mut self, which: usize, veh: &Vehicle, sc: &Scales, nd: &Nd) -> bool {
         let st = self.settings;
@@ -817,6 +870,11 @@ impl Scvx {
             } else {
                 None
             },
+            funnel: if st.funnel_enabled {
+                Some((st.funnel_speed_mps / v, st.funnel_rate_hz * l / v))
+            } else {
+                None
+            },
         };
         self.cur = 0;
         if !self.initial_guess(state, &sc, &nd, &x0si) {
@@ -824,9 +882,24 @@ impl Scvx {
         }
         // Sparsity pattern (once per call), then the reference discretisation.
         let n = super::socp::vars(k);
+        self.update_cone(&nd, self.cur);
+        self.cone_ref = self.cone;
+        // The cones follow the airspeed of each new reference until the iterates settle, then
+        // stay fixed for the rest of the call: with a fixed cone the subproblems are the
+        // usual SCvx convexification (the reference is always feasible for its cone, so small
+        // trust regions cannot make a subproblem infeasible), and the final thrust is off
+        // its own airspeed cone only by the last steps' change of the velocity direction.
+        let mut cone_frozen = false;
         {
             let mut em = self.socp.begin_pattern(n);
-            emit(&mut em, &nd, &self.iter[self.cur], st.trust_radius0, true);
+            emit(
+                &mut em,
+                &nd,
+                &self.iter[self.cur],
+                &self.cone,
+                st.trust_radius0,
+                true,
+            );
             if !em.finish() {
                 return self.fail(GuidanceStatus::ProblemError);
             }
@@ -843,14 +916,18 @@ impl Scvx {
         let mut radius = st.trust_radius0;
         let mut solver_failures = 0usize;
         let mut last_rejected = false;
+        let mut accepted_any = false;
         let mut status = GuidanceStatus::IterationLimit;
         for iter_no in 0..st.max_iterations {
             self.stats.iterations = iter_no + 1;
             let cur = self.cur;
             let cand = 1 - cur;
+            if !cone_frozen {
+                self.update_cone(&nd, cur);
+            }
             {
                 let mut em = self.socp.begin_values();
-                emit(&mut em, &nd, &self.iter[cur], radius, false);
+                emit(&mut em, &nd, &self.iter[cur], &self.cone, radius, false);
                 if !em.finish() {
                     return self.fail(GuidanceStatus::ProblemError);
                 }
@@ -888,6 +965,16 @@ impl Scvx {
             if !info.status.is_usable() || !self.xs[..n_vars].iter().all(|v| v.is_finite()) {
                 solver_failures += 1;
                 self.stats.log[iter_no] = rec;
+                // A subproblem that fails around an accepted, dynamically feasible iterate
+                // (typically primal infeasible once a rejection has shrunk the trust region,
+                // because the re-linearised aerodynamic cone moved) ends the call with that
+                // iterate: it meets the dynamics to `STALL_DEFECT_FACTOR * vc_tol` and its own
+                // convex constraints, it is only not optimal to `objective_tol`.
+                if accepted_any && self.iter[cur].max_defect <= STALL_DEFECT_FACTOR * st.vc_tol {
+                    status = GuidanceStatus::Converged;
+                    self.stats.stalled = true;
+                    break;
+                }
                 if solver_failures >= 3 {
                     status = GuidanceStatus::SolverFailure;
                     break;
@@ -987,11 +1074,19 @@ impl Scvx {
                 && self.iter[cand].max_defect <= FILTER_DEFECT_FACTOR * st.vc_tol;
             if rho < st.rho0 && !filter_ok {
                 rec.accepted = false;
+                if accepted_any && !cone_frozen {
+                    // Freeze on the cones the reference was computed with, which it meets.
+                    cone_frozen = true;
+                    self.cone = self.cone_ref;
+                }
                 self.stats.rejected += 1;
                 // Shrink from the step actually taken (the radius may not have been active).
                 radius = (radius.min(step_node2) / st.trust_shrink).max(st.trust_radius_min);
             } else {
                 rec.accepted = true;
+                accepted_any = true;
+                cone_frozen |= self.iter[cand].max_defect <= CONE_FREEZE_DEFECT_FACTOR * st.vc_tol;
+                self.cone_ref = self.cone;
                 self.cur = cand;
                 if rho < st.rho1 {
                     radius = (radius / st.trust_shrink).max(st.trust_radius_min);

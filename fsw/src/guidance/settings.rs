@@ -199,6 +199,16 @@ pub struct GuidanceSettings {
     pub aero_cone_min_deg: f64,
     /// Largest allowed angle (thin air), deg (below 90).
     pub aero_cone_max_deg: f64,
+    /// Enables the approach funnel: at every node the horizontal speed relative to the
+    /// target velocity stays below `funnel_speed_mps + funnel_rate_hz * h`, with `h` the
+    /// height above the target. It only binds in the last few hundred metres, where it
+    /// keeps the plan from arriving with a large sideways speed that the attitude loop
+    /// would have to null in the plan's last seconds.
+    pub funnel_enabled: bool,
+    /// Horizontal speed allowed at the target height, m/s.
+    pub funnel_speed_mps: f64,
+    /// Growth of the allowed horizontal speed with height, 1/s.
+    pub funnel_rate_hz: f64,
     /// Lower bound on the time of flight, s.
     pub tf_min_s: f64,
     /// Upper bound on the time of flight, s.
@@ -283,6 +293,9 @@ impl GuidanceSettings {
             aero_cone_deg_kpa: 100.0,
             aero_cone_min_deg: 3.0,
             aero_cone_max_deg: 80.0,
+            funnel_enabled: false,
+            funnel_speed_mps: 2.0,
+            funnel_rate_hz: 0.1,
             tf_min_s: 10.0,
             tf_max_s: 200.0,
             tf_guess_s: 100.0,
@@ -383,6 +396,12 @@ impl GuidanceSettings {
         }
         if !(self.aero_cone_max_deg.is_finite() && self.aero_cone_max_deg < 89.0) {
             return Err(e("aero_cone_max_deg", "must be below 89"));
+        }
+        if !pos(self.funnel_speed_mps) {
+            return Err(e("funnel_speed_mps", "must be > 0"));
+        }
+        if !(self.funnel_rate_hz.is_finite() && self.funnel_rate_hz >= 0.0) {
+            return Err(e("funnel_rate_hz", "must be >= 0"));
         }
         if !pos(self.thrust_slew_max_nps) {
             return Err(e("thrust_slew_max_nps", "must be > 0"));
