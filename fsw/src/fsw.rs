@@ -532,7 +532,11 @@ impl<P: TrajectoryPlanner, S: ConicSolver> FlightSoftware<P, S> {
         let t_s = self.now_us as f64 * 1e-6;
         // Past the end of the plan (or without one): the terminal law, with the estimate
         // as the reference so the tracking loop adds nothing.
-        let past_plan = self.trajectory.end_time_s().is_none_or(|end| t_s >= end);
+        // The plan is also over once the vehicle is down at its final height (the landing
+        // gate): a vehicle ahead of its plan would otherwise be pulled back up to it.
+        let gate_m = self.config.guidance().target_r_i_m[0];
+        let past_plan = self.trajectory.end_time_s().is_none_or(|end| t_s >= end)
+            || (gate_m > 0.0 && est.r_i_m[0] <= gate_m);
         let reference = match self.trajectory.sample(t_s) {
             Some(node) if !past_plan => node,
             _ => {

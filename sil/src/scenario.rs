@@ -179,6 +179,8 @@ pub struct Guidance {
     pub aero_cone_min_deg: f64,
     /// Largest aerodynamic-cone angle, deg.
     pub aero_cone_max_deg: f64,
+    /// Fraction of the maximum thrust kept out of the plan for the tracking loop.
+    pub thrust_margin: f64,
     /// Enables the approach funnel (horizontal speed bound growing with height).
     pub funnel_enabled: bool,
     /// Horizontal speed allowed at the target height, m/s.
@@ -305,6 +307,7 @@ impl Default for Guidance {
             aero_cone_deg_kpa: g.aero_cone_deg_kpa,
             aero_cone_min_deg: g.aero_cone_min_deg,
             aero_cone_max_deg: g.aero_cone_max_deg,
+            thrust_margin: 0.1,
             funnel_enabled: true,
             funnel_speed_mps: g.funnel_speed_mps,
             funnel_rate_hz: g.funnel_rate_hz,
@@ -597,6 +600,7 @@ impl Scenario {
         s.aero_cone_deg_kpa = g.aero_cone_deg_kpa;
         s.aero_cone_min_deg = g.aero_cone_min_deg;
         s.aero_cone_max_deg = g.aero_cone_max_deg;
+        s.thrust_margin = g.thrust_margin;
         s.funnel_enabled = g.funnel_enabled;
         s.funnel_speed_mps = g.funnel_speed_mps;
         s.funnel_rate_hz = g.funnel_rate_hz;
@@ -642,6 +646,7 @@ fn scenario_key(field: &str) -> &str {
         "aero_cone_deg_kpa" => "guidance.aero_cone_deg_kpa",
         "aero_cone_min_deg" => "guidance.aero_cone_min_deg",
         "aero_cone_max_deg" => "guidance.aero_cone_max_deg",
+        "thrust_margin" => "guidance.thrust_margin",
         "funnel_speed_mps" => "guidance.funnel_speed_mps",
         "funnel_rate_hz" => "guidance.funnel_rate_hz",
         "tf_min_s" => "guidance.tf_min_s",

@@ -15,7 +15,9 @@
 //!
 //! The vertical acceleration command is kept within `[A_UP_MIN_G, A_UP_MAX_G]` g (the
 //! thrust always points up) and the horizontal one within `TILT_MAX` of the vertical, so
-//! the attitude loop is never asked for a large or sudden rotation.
+//! the attitude loop is never asked for a large or sudden rotation. Below
+//! `TILT_FADE_ALT_M` above the pad (the inertial origin) the tilt limit shrinks with the
+//! altitude, down to `TILT_FADE_MIN` of it, so the vehicle touches down upright.
 //!
 //! The vertical channel is a first-order approach of the target sink rate; the horizontal
 //! channels null the miss. The attitude loop then points the body along `T_cmd` as usual.
@@ -27,7 +29,7 @@ pub const K_HEIGHT: f64 = 0.12;
 /// Horizontal position gain, 1/s.
 pub const K_SIDE: f64 = 0.15;
 /// Vertical velocity gain, 1/s (thrust magnitude: no attitude in the loop).
-pub const K_VELOCITY: f64 = 1.0;
+pub const K_VELOCITY: f64 = 2.5;
 /// Horizontal velocity gain, 1/s. The horizontal channels act through the attitude loop
 /// (about 2 rad/s), so they are kept about five times slower.
 pub const K_VELOCITY_SIDE: f64 = 0.4;
@@ -41,6 +43,11 @@ pub const A_UP_MIN_G: f64 = 0.3;
 pub const A_UP_MAX_G: f64 = 3.0;
 /// Largest tilt of the thrust from the vertical, as tan(angle) (about 8.5 deg).
 pub const TILT_MAX_TAN: f64 = 0.15;
+/// Below this altitude above the pad the tilt limit shrinks in proportion, m: the vehicle
+/// touches down upright rather than still nulling the last metre of miss.
+pub const TILT_FADE_ALT_M: f64 = 10.0;
+/// Smallest fraction of [`TILT_MAX_TAN`] the fade leaves (at the ground).
+pub const TILT_FADE_MIN: f64 = 0.15;
 
 /// Thrust vector (inertial, N) of the terminal law.
 pub fn terminal_thrust(
@@ -68,7 +75,8 @@ pub fn terminal_thrust(
     let mut a_y = K_VELOCITY_SIDE * (v_des[1] - v_i_mps[1]);
     let mut a_z = K_VELOCITY_SIDE * (v_des[2] - v_i_mps[2]);
     let a_h = libm::sqrt(a_y * a_y + a_z * a_z);
-    let a_h_max = TILT_MAX_TAN * a_up;
+    let fade = (r_i_m[0] / TILT_FADE_ALT_M).clamp(TILT_FADE_MIN, 1.0);
+    let a_h_max = TILT_MAX_TAN * fade * a_up;
     if a_h > a_h_max && a_h > 0.0 {
         a_y *= a_h_max / a_h;
         a_z *= a_h_max / a_h;

@@ -846,7 +846,7 @@ impl Scvx {
             v_t: core::array::from_fn(|i| st.target_v_i_mps[i] / v),
             m_dry: st.dry_mass_kg / sc.dx[0],
             t_min: st.thrust_min_n / f,
-            t_max: st.thrust_max_n / f,
+            t_max: (1.0 - st.thrust_margin) * st.thrust_max_n / f,
             sec_point: 1.0 / libm::cos(st.pointing_max_rad),
             cot_glide: 1.0 / libm::tan(st.glide_slope_rad),
             rate_coef: st.thrust_rate_max_rps * sc.time_s / (k - 1) as f64,

@@ -199,6 +199,10 @@ pub struct GuidanceSettings {
     pub aero_cone_min_deg: f64,
     /// Largest allowed angle (thin air), deg (below 90).
     pub aero_cone_max_deg: f64,
+    /// Fraction of the maximum thrust the plan keeps in reserve for the tracking loop, in
+    /// `[0, 0.5)`: the plan uses at most `(1 - thrust_margin) * thrust_max_n`, so a vehicle
+    /// falling faster than planned (drag overestimated) can still be caught.
+    pub thrust_margin: f64,
     /// Enables the approach funnel: at every node the horizontal speed relative to the
     /// target velocity stays below `funnel_speed_mps + funnel_rate_hz * h`, with `h` the
     /// height above the target. It only binds in the last few hundred metres, where it
@@ -293,6 +297,7 @@ impl GuidanceSettings {
             aero_cone_deg_kpa: 100.0,
             aero_cone_min_deg: 3.0,
             aero_cone_max_deg: 80.0,
+            thrust_margin: 0.0,
             funnel_enabled: false,
             funnel_speed_mps: 2.0,
             funnel_rate_hz: 0.1,
@@ -396,6 +401,12 @@ impl GuidanceSettings {
         }
         if !(self.aero_cone_max_deg.is_finite() && self.aero_cone_max_deg < 89.0) {
             return Err(e("aero_cone_max_deg", "must be below 89"));
+        }
+        if !(self.thrust_margin >= 0.0 && self.thrust_margin < 0.5) {
+            return Err(e("thrust_margin", "must be in [0, 0.5)"));
+        }
+        if self.thrust_min_n >= (1.0 - self.thrust_margin) * self.thrust_max_n {
+            return Err(e("thrust_margin", "leaves no thrust range above thrust_min_n"));
         }
         if !pos(self.funnel_speed_mps) {
             return Err(e("funnel_speed_mps", "must be > 0"));
