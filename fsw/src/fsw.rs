@@ -90,6 +90,8 @@ pub struct FlightSoftware<P: TrajectoryPlanner, S: ConicSolver> {
     mode: FlightMode,
     faults: FaultSet,
     law: ControlLaw,
+    /// The terminal law (not a plan) is flying the vehicle.
+    on_terminal_law: bool,
     trajectory: Trajectory,
     candidate: Trajectory,
     pending: Trajectory,
@@ -139,6 +141,7 @@ impl<P: TrajectoryPlanner, S: ConicSolver> FlightSoftware<P, S> {
             mode: FlightMode::Boot,
             faults: FaultSet(1 << Fault::ConfigMissing as u32),
             law: ControlLaw::new(),
+            on_terminal_law: false,
             trajectory: Trajectory::new(),
             candidate: Trajectory::new(),
             pending: Trajectory::new(),
@@ -431,6 +434,7 @@ impl<P: TrajectoryPlanner, S: ConicSolver> FlightSoftware<P, S> {
             FlightMode::Descent => {
                 self.descent_start_us = Some(self.now_us);
                 self.law = ControlLaw::new();
+                self.on_terminal_law = false;
                 self.engine_on = true;
             }
             FlightMode::Touchdown | FlightMode::Safe => {
@@ -540,6 +544,12 @@ impl<P: TrajectoryPlanner, S: ConicSolver> FlightSoftware<P, S> {
         let reference = match self.trajectory.sample(t_s) {
             Some(node) if !past_plan => node,
             _ => {
+                if !self.on_terminal_law {
+                    // The plan's attitude integrals belong to its thrust history, not to the
+                    // near-vertical thrust of the terminal law.
+                    self.law.reset_integrators();
+                    self.on_terminal_law = true;
+                }
                 self.law.reset_tracking();
                 let g = self.config.guidance();
                 Node {

@@ -330,6 +330,14 @@ impl Default for Guidance {
     }
 }
 
+/// `true` when the document sets `plant.aero.mode`.
+fn aero_mode_given(doc: &toml::Table) -> bool {
+    doc.get("plant")
+        .and_then(|p| p.get("aero"))
+        .and_then(|a| a.get("mode"))
+        .is_some()
+}
+
 /// A refused scenario: where and why.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ScenarioError {
@@ -441,7 +449,7 @@ impl Scenario {
             line,
             message,
         };
-        let scenario: Scenario = if overrides.is_empty() {
+        let mut scenario: Scenario = if overrides.is_empty() {
             toml::from_str(text).map_err(|e| {
                 let line = e.span().map(|s| line_at(text, s.start));
                 err(None, line, e.message().to_string())
@@ -454,13 +462,27 @@ impl Scenario {
             for o in overrides {
                 apply_override(&mut doc, o)?;
             }
-            Scenario::deserialize(doc).map_err(|e| ScenarioError {
+            let mode_given = aero_mode_given(&doc);
+            let mut sc = Scenario::deserialize(doc).map_err(|e| ScenarioError {
                 source: format!("{source} with --set"),
                 key: None,
                 line: None,
                 message: e.message().to_string(),
-            })?
+            })?;
+            if !mode_given {
+                sc.plant.aero.mode = plant::AeroMode::Database;
+            }
+            sc
         };
+        if overrides.is_empty() {
+            // A `[plant]` table is filled from the plant's own defaults, whose aerodynamic
+            // mode is `constant`; the scenario's default is the database, whether or not a
+            // `[plant]` table is present.
+            let doc: toml::Table = toml::from_str(text).unwrap_or_default();
+            if !aero_mode_given(&doc) {
+                scenario.plant.aero.mode = plant::AeroMode::Database;
+            }
+        }
         scenario
             .validate()
             .map_err(|(key, message)| range_error(source, text, &key, message))?;
@@ -725,6 +747,18 @@ mod tests {
         let e = Scenario::parse(text, "f.toml", &[]).unwrap_err();
         let msg = e.to_string();
         assert!(msg.contains("f.toml:4") && msg.contains("mas_kg"), "{msg}");
+    }
+
+    #[test]
+    fn a_plant_table_keeps_the_database_default() {
+        let s = Scenario::parse("[plant.environment.turbulence]\nenabled = true\n", "f", &[])
+            .unwrap();
+        assert_eq!(s.plant.aero.mode, plant::AeroMode::Database);
+        let s = Scenario::parse("", "f", &["plant.environment.turbulence.enabled=true".into()])
+            .unwrap();
+        assert_eq!(s.plant.aero.mode, plant::AeroMode::Database);
+        let s = Scenario::parse("[plant.aero]\nmode = \"constant\"\n", "f", &[]).unwrap();
+        assert_eq!(s.plant.aero.mode, plant::AeroMode::Constant);
     }
 
     #[test]

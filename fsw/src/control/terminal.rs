@@ -32,7 +32,7 @@ pub const K_SIDE: f64 = 0.15;
 pub const K_VELOCITY: f64 = 2.5;
 /// Horizontal velocity gain, 1/s. The horizontal channels act through the attitude loop
 /// (about 2 rad/s), so they are kept about five times slower.
-pub const K_VELOCITY_SIDE: f64 = 0.4;
+pub const K_VELOCITY_SIDE: f64 = 0.25;
 /// Largest sink rate commanded, m/s.
 pub const V_SINK_MAX: f64 = 40.0;
 /// Largest horizontal speed commanded, m/s.
@@ -45,7 +45,7 @@ pub const A_UP_MAX_G: f64 = 3.0;
 pub const TILT_MAX_TAN: f64 = 0.15;
 /// Below this altitude above the pad the tilt limit shrinks in proportion, m: the vehicle
 /// touches down upright rather than still nulling the last metre of miss.
-pub const TILT_FADE_ALT_M: f64 = 10.0;
+pub const TILT_FADE_ALT_M: f64 = 20.0;
 /// Smallest fraction of [`TILT_MAX_TAN`] the fade leaves (at the ground).
 pub const TILT_FADE_MIN: f64 = 0.15;
 
