@@ -736,8 +736,27 @@ mod tests {
         let mut expect = GuidanceSettings::paper_default();
         expect.pointing_max_rad = 80f64.to_radians();
         expect.aero_cone_enabled = true;
-        expect.cd_table =
-            CdTable::from_points(&[(0.0, 1.7), (1.0, 1.7), (1.05, 2.0), (6.0, 2.0)]).unwrap();
+        expect.c_aero = fsw::guidance::CAeroMode::Adapted;
+        expect.cd_table = CdTable::from_points(&[
+            (0.8, 1.1568),
+            (1.0, 1.2608),
+            (1.2, 1.3801),
+            (1.6, 1.5472),
+            (2.0, 1.6381),
+            (2.5, 1.7003),
+            (3.0, 1.7353),
+            (3.5, 1.7569),
+            (4.0, 1.7710),
+            (4.5, 1.7808),
+            (5.0, 1.7878),
+        ])
+        .unwrap();
+        expect.terminal_vertical_thrust = true;
+        expect.thrust_margin = 0.1;
+        expect.funnel_enabled = true;
+        expect.tf_min_s = 3.0;
+        // The 10 m landing gate above the pad.
+        expect.target_r_i_m = [10.0, 0.0, 0.0];
         assert_eq!(s.guidance_settings().unwrap(), expect);
     }
 
@@ -751,11 +770,15 @@ mod tests {
 
     #[test]
     fn a_plant_table_keeps_the_database_default() {
-        let s = Scenario::parse("[plant.environment.turbulence]\nenabled = true\n", "f", &[])
-            .unwrap();
+        let s =
+            Scenario::parse("[plant.environment.turbulence]\nenabled = true\n", "f", &[]).unwrap();
         assert_eq!(s.plant.aero.mode, plant::AeroMode::Database);
-        let s = Scenario::parse("", "f", &["plant.environment.turbulence.enabled=true".into()])
-            .unwrap();
+        let s = Scenario::parse(
+            "",
+            "f",
+            &["plant.environment.turbulence.enabled=true".into()],
+        )
+        .unwrap();
         assert_eq!(s.plant.aero.mode, plant::AeroMode::Database);
         let s = Scenario::parse("[plant.aero]\nmode = \"constant\"\n", "f", &[]).unwrap();
         assert_eq!(s.plant.aero.mode, plant::AeroMode::Constant);

@@ -153,3 +153,71 @@ fn embedded_solver_flies_the_nominal_case_like_clarabel() {
     }
     assert!((a.final_mass_kg - b.final_mass_kg).abs() < 1.0);
 }
+
+fn fly_case(label: &str) -> FlightRecord {
+    let case = sil::cases_cmd::CASES
+        .iter()
+        .find(|c| c.label == label)
+        .expect("built-in case");
+    let sc = sil::scenario::Scenario::parse(case.scenario, label, &[]).expect("scenario");
+    fly_scenario(&sc, SolverChoice::Clarabel).expect("flight ran")
+}
+
+#[test]
+fn four_paper_cases_land_in_the_rlv_mode() {
+    // The paper's Tab. 6 and Tab. 7 cases flown with this project's design (tracking loop,
+    // 2 s re-planning, aerodynamic cone, approach funnel, landing gate, thrust margin).
+    for label in ["rlv-perfect", "rlv-reference", "rlv-actual", "rlv-adapted"] {
+        let rec = fly_case(label);
+        assert_landed(&rec, label);
+        let s = &rec.summary;
+        eprintln!(
+            "{label}: miss {:.2} m, v {:?}, final mass {:.0} kg, {} solves, {} failures",
+            s.landing_error_m,
+            s.touchdown_velocity_mps,
+            s.final_mass_kg,
+            s.guidance.solves,
+            s.guidance.failures
+        );
+    }
+}
+
+#[test]
+fn paper_mode_cases_run_to_an_outcome() {
+    // Paper mode (open-loop tracking, 0.1 Hz guidance): no success asserted, but each
+    // flight ends in a ground contact or propellant exhaustion, never in a harness error
+    // or a divergence, and its figures are recorded.
+    for label in [
+        "paper-perfect",
+        "paper-reference",
+        "paper-actual",
+        "paper-adapted",
+    ] {
+        let rec = fly_case(label);
+        let s = &rec.summary;
+        assert!(
+            matches!(
+                s.outcome,
+                Outcome::Landed | Outcome::Crashed | Outcome::OutOfPropellant
+            ),
+            "{label}: {:?}",
+            s.outcome
+        );
+        assert!(s.flight_time_s > 30.0 && s.landing_error_m.is_finite());
+        eprintln!(
+            "{label}: {:?}, miss {:.1} m, v {:?}, final mass {:.0} kg",
+            s.outcome, s.landing_error_m, s.touchdown_velocity_mps, s.final_mass_kg
+        );
+    }
+}
+
+#[test]
+fn turbulence_and_a_gust_are_flown_through() {
+    // Moderate Dryden turbulence and a 1-cosine gust (no mean wind): the default design
+    // lands within the success envelope.
+    let rec = fly(&[
+        "plant.environment.turbulence.enabled=true",
+        "plant.environment.turbulence.severity=moderate",
+    ]);
+    assert_landed(&rec, "moderate turbulence");
+}

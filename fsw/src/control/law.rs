@@ -251,6 +251,19 @@ impl ControlLaw {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn tracking_limit_grows_only_at_low_dynamic_pressure() {
+        assert_eq!(tracking_accel_limit(0.5, 60_000.0), 0.5);
+        assert_eq!(tracking_accel_limit(0.5, Q_TRACK_FULL_PA), 0.5);
+        assert!((tracking_accel_limit(0.5, 10_000.0) - 1.0).abs() < 1e-12);
+        assert_eq!(tracking_accel_limit(0.5, 100.0), 0.5 * TRACK_LOW_Q_FACTOR);
+        assert_eq!(tracking_accel_limit(0.5, 0.0), 0.5 * TRACK_LOW_Q_FACTOR);
+        // Continuous at the corner.
+        let corner = Q_TRACK_FULL_PA / TRACK_LOW_Q_FACTOR;
+        assert!((tracking_accel_limit(0.5, corner * 1.000001) - 2.0).abs() < 1e-5);
+    }
+
     use super::*;
 
     #[test]

@@ -138,4 +138,39 @@ mod tests {
         assert!((v[0] + 5.0).abs() < 0.5, "sink rate {}", v[0]);
         assert!(r[1].hypot(r[2]) < 2.0, "miss {:?}", r);
     }
+
+    #[test]
+    fn tilt_limit_fades_to_the_ground() {
+        // 50 m off the pad: the horizontal command saturates at the tilt limit, which
+        // is the full limit at 30 m and TILT_FADE_MIN of it at 1 m.
+        let tilt = |alt: f64| {
+            let t = terminal_thrust(
+                [alt, 50.0, 0.0],
+                [-5.0, 0.0, 0.0],
+                3000.0,
+                9.81,
+                [10.0, 0.0, 0.0],
+                [-5.0, 0.0, 0.0],
+            );
+            t[1].hypot(t[2]) / t[0]
+        };
+        assert!((tilt(30.0) - TILT_MAX_TAN).abs() < 1e-12, "{}", tilt(30.0));
+        assert!((tilt(1.0) - TILT_MAX_TAN * TILT_FADE_MIN).abs() < 1e-12);
+        assert!((tilt(10.0) - TILT_MAX_TAN * 10.0 / TILT_FADE_ALT_M).abs() < 1e-12);
+    }
+
+    /// Below a landing gate the law holds the target sink rate to the ground.
+    #[test]
+    fn below_the_gate_the_sink_rate_is_held() {
+        let (g, m, dt) = (9.81, 3000.0, 0.01);
+        let (mut r, mut v) = ([10.0, 1.0, 0.0], [-9.0, 0.0, 0.0]);
+        while r[0] > 0.0 {
+            let t = terminal_thrust(r, v, m, g, [10.0, 0.0, 0.0], [-5.0, 0.0, 0.0]);
+            for k in 0..3 {
+                v[k] += (t[k] / m - if k == 0 { g } else { 0.0 }) * dt;
+                r[k] += v[k] * dt;
+            }
+        }
+        assert!((v[0] + 5.0).abs() < 0.3, "sink rate {}", v[0]);
+    }
 }

@@ -406,7 +406,10 @@ impl GuidanceSettings {
             return Err(e("thrust_margin", "must be in [0, 0.5)"));
         }
         if self.thrust_min_n >= (1.0 - self.thrust_margin) * self.thrust_max_n {
-            return Err(e("thrust_margin", "leaves no thrust range above thrust_min_n"));
+            return Err(e(
+                "thrust_margin",
+                "leaves no thrust range above thrust_min_n",
+            ));
         }
         if !pos(self.funnel_speed_mps) {
             return Err(e("funnel_speed_mps", "must be > 0"));

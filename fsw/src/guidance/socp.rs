@@ -20,7 +20,8 @@ pub const fn vars(k: usize) -> usize {
 pub const fn rows(k: usize) -> usize {
     let zero = 7 + 7 * (k - 1) + 6 + 2;
     let nonneg = 2 * k + 14 * (k - 1) + 4;
-    let soc = 4 * k + 4 * k + 3 * (k - 1) + 4 * (k - 1) + 4 * (k - 1) + 11 * k + 4 * k + 3 * (k - 1);
+    let soc =
+        4 * k + 4 * k + 3 * (k - 1) + 4 * (k - 1) + 4 * (k - 1) + 11 * k + 4 * k + 3 * (k - 1);
     zero + nonneg + soc
 }
 
@@ -28,7 +29,8 @@ pub const fn rows(k: usize) -> usize {
 pub const fn nonzeros(k: usize) -> usize {
     let zero = 7 + 112 * (k - 1) + 6 + 2;
     let nonneg = k + 3 * k + 28 * (k - 1) + 4;
-    let soc = 3 * k + 4 * k + 3 * (k - 1) + 7 * (k - 1) + 7 * (k - 1) + 10 * k + 6 * k + 3 * (k - 1);
+    let soc =
+        3 * k + 4 * k + 3 * (k - 1) + 7 * (k - 1) + 7 * (k - 1) + 10 * k + 6 * k + 3 * (k - 1);
     zero + nonneg + soc
 }
 

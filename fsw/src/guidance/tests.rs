@@ -299,6 +299,7 @@ fn deterministic_and_pattern_fills_capacity() {
         s.nodes = crate::traj::MAX_NODES;
         s.terminal_vertical_thrust = true;
         s.aero_cone_enabled = true;
+        s.funnel_enabled = true;
         s.max_iterations = 2;
         let mut p = planner(s);
         let mut out = Trajectory::new();
@@ -569,5 +570,122 @@ fn mach_switched_converges_at_60_nodes() {
         let rep = p.plan(&paper_state(), &mut clarabel(), &mut out);
         assert!(rep.converged, "{:?}", p.last_call().records());
         assert_feasible(&s, p.last_call().drag, &out, "mach K=60");
+    });
+}
+
+/// Largest angle between the thrust and the anti-velocity direction over the plan's nodes
+/// where the cone is tighter than its upper clamp, relative to the allowed cone angle, deg.
+fn worst_cone_excess_deg(s: &GuidanceSettings, out: &Trajectory) -> f64 {
+    let mut worst = f64::NEG_INFINITY;
+    for n in out.nodes() {
+        let v = n.v_i_mps;
+        let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        let t = n.thrust_i_n;
+        let tn = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
+        let cos = -(t[0] * v[0] + t[1] * v[1] + t[2] * v[2]) / (tn * speed);
+        let angle = cos.clamp(-1.0, 1.0).acos().to_degrees();
+        let q = 0.5 * super::atmos::sample(n.r_i_m[0]).density_kgpm3 * speed * speed;
+        let allowed =
+            (s.aero_cone_deg_kpa * 1000.0 / q).clamp(s.aero_cone_min_deg, s.aero_cone_max_deg);
+        worst = worst.max(angle - allowed);
+    }
+    worst
+}
+
+#[test]
+fn aero_cone_converges_from_the_paper_state_and_holds() {
+    // Before the cones were frozen once the iterates settle, this call ended in
+    // SolverFailure: re-centring the cone on each new iterate's airspeed made the
+    // subproblem primal infeasible once a rejection shrank the trust region.
+    big_stack(|| {
+        let mut s = GuidanceSettings::paper_default();
+        s.aero_cone_enabled = true;
+        s.pointing_max_rad = 80f64.to_radians();
+        // The default scenario's drag model: the Newtonian database's C_D(M) at 180 deg.
+        s.c_aero = CAeroMode::Adapted;
+        s.cd_table = CdTable::from_points(&[
+            (0.8, 1.1568),
+            (1.0, 1.2608),
+            (1.2, 1.3801),
+            (1.6, 1.5472),
+            (2.0, 1.6381),
+            (2.5, 1.7003),
+            (3.0, 1.7353),
+            (4.0, 1.7710),
+            (5.0, 1.7878),
+        ])
+        .unwrap();
+        // and the rest of the scenario's design (docs/guidance.md, section 7).
+        s.terminal_vertical_thrust = true;
+        s.tf_min_s = 3.0;
+        s.thrust_margin = 0.1;
+        s.funnel_enabled = true;
+        s.target_r_i_m = [10.0, 0.0, 0.0];
+        let mut p = planner(s);
+        let mut out = Trajectory::new();
+        let r = p.plan(&paper_state(), &mut clarabel(), &mut out);
+        assert!(r.converged, "{:?}", p.last_call().status);
+        // The final thrust meets the cones of the last linearisation; the airspeed moved
+        // by the last steps only, a fraction of a degree.
+        let excess = worst_cone_excess_deg(&s, &out);
+        assert!(excess < 0.5, "cone exceeded by {excess} deg");
+        assert!(
+            r.final_mass_kg > s.dry_mass_kg + 100.0,
+            "{}",
+            r.final_mass_kg
+        );
+    });
+}
+
+#[test]
+fn funnel_and_thrust_margin_hold_on_the_plan() {
+    big_stack(|| {
+        let mut s = GuidanceSettings::paper_default();
+        s.funnel_enabled = true;
+        s.funnel_speed_mps = 2.0;
+        s.funnel_rate_hz = 0.1;
+        s.thrust_margin = 0.1;
+        s.target_r_i_m = [10.0, 0.0, 0.0];
+        let mut p = planner(s);
+        let mut out = Trajectory::new();
+        assert!(p.plan(&paper_state(), &mut clarabel(), &mut out).converged);
+        let mut binding = 0usize;
+        for n in out.nodes().iter().skip(1) {
+            let h = n.r_i_m[0] - s.target_r_i_m[0];
+            let vh = (n.v_i_mps[1].powi(2) + n.v_i_mps[2].powi(2)).sqrt();
+            let bound = s.funnel_speed_mps + s.funnel_rate_hz * h;
+            assert!(vh <= bound + 1e-3, "funnel: {vh} > {bound} at h = {h}");
+            if vh > bound - 0.5 {
+                binding += 1;
+            }
+            let t = n.thrust_i_n;
+            let tn = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
+            assert!(tn <= 0.9 * s.thrust_max_n + 1.0, "margin: {tn}");
+        }
+        // Without the funnel the same plan arrives sideways at low height (test that the
+        // constraint is doing something).
+        let mut s2 = s;
+        s2.funnel_enabled = false;
+        let mut out2 = Trajectory::new();
+        assert!(
+            planner(s2)
+                .plan(&paper_state(), &mut clarabel(), &mut out2)
+                .converged
+        );
+        let violated = out2.nodes().iter().skip(1).any(|n| {
+            let h = n.r_i_m[0] - s.target_r_i_m[0];
+            let vh = (n.v_i_mps[1].powi(2) + n.v_i_mps[2].powi(2)).sqrt();
+            vh > s.funnel_speed_mps + s.funnel_rate_hz * h + 0.5
+        });
+        assert!(
+            violated || binding > 0,
+            "the funnel never matters on this case"
+        );
+        let last = out.nodes().last().unwrap();
+        assert!(
+            (last.r_i_m[0] - 10.0).abs() < 1e-3,
+            "gate height {}",
+            last.r_i_m[0]
+        );
     });
 }
