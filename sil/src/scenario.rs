@@ -26,7 +26,7 @@
 use std::fmt;
 use std::path::Path;
 
-use fsw::guidance::{CAeroMode, CdTable, GuidanceSettings, Objective};
+use fsw::guidance::{CAeroMode, CdTable, GuidanceSettings, Objective, WindTable};
 use fsw::traj::PlannerState;
 use serde::Deserialize;
 
@@ -179,6 +179,9 @@ pub struct Guidance {
     pub aero_cone_min_deg: f64,
     /// Largest aerodynamic-cone angle, deg.
     pub aero_cone_max_deg: f64,
+    /// Gives guidance the scenario's mean wind profile (`plant.environment.wind`) as its
+    /// forecast, sampled into the onboard table; false: guidance assumes still air.
+    pub wind_forecast: bool,
     /// Fraction of the maximum thrust kept out of the plan for the tracking loop.
     pub thrust_margin: f64,
     /// Enables the approach funnel (horizontal speed bound growing with height).
@@ -307,6 +310,7 @@ impl Default for Guidance {
             aero_cone_deg_kpa: g.aero_cone_deg_kpa,
             aero_cone_min_deg: g.aero_cone_min_deg,
             aero_cone_max_deg: g.aero_cone_max_deg,
+            wind_forecast: true,
             thrust_margin: 0.1,
             funnel_enabled: true,
             funnel_speed_mps: g.funnel_speed_mps,
@@ -326,6 +330,42 @@ impl Default for Guidance {
             objective_tol: g.objective_tol,
             update_period_s: 10.0,
             gate_alt_m: 10.0,
+        }
+    }
+}
+
+/// The onboard wind forecast of a mean wind profile: a power law sampled at altitudes that
+/// follow its curvature (the ground, the reference altitude, then doubling up to the top
+/// of the law), a table taken as it is.
+fn wind_forecast(profile: &plant::environment::WindProfile) -> Option<WindTable> {
+    use plant::environment::WindProfile;
+    let horizontal = |h: f64| {
+        let w = profile.at(h);
+        [w[1], w[2]]
+    };
+    match profile {
+        WindProfile::None => Some(WindTable::still_air()),
+        WindProfile::PowerLaw {
+            ref_alt_m,
+            max_alt_m,
+            ..
+        } => {
+            let mut alts = vec![0.0];
+            let mut h = ref_alt_m.min(*max_alt_m);
+            while h < *max_alt_m && alts.len() < 11 {
+                alts.push(h);
+                h *= 2.5;
+            }
+            alts.push(*max_alt_m);
+            let points: Vec<(f64, [f64; 2])> = alts.iter().map(|&h| (h, horizontal(h))).collect();
+            WindTable::from_points(&points)
+        }
+        WindProfile::Table { points } => {
+            let pts: Vec<(f64, [f64; 2])> = points
+                .iter()
+                .map(|p| (p.alt_m, [p.wind_mps[1], p.wind_mps[2]]))
+                .collect();
+            WindTable::from_points(&pts)
         }
     }
 }
@@ -623,6 +663,14 @@ impl Scenario {
         s.aero_cone_min_deg = g.aero_cone_min_deg;
         s.aero_cone_max_deg = g.aero_cone_max_deg;
         s.thrust_margin = g.thrust_margin;
+        if g.wind_forecast {
+            s.wind = wind_forecast(&self.plant.environment.wind).ok_or_else(|| {
+                (
+                    "plant.environment.wind".to_string(),
+                    "the forecast table holds at most 12 points".to_string(),
+                )
+            })?;
+        }
         s.funnel_enabled = g.funnel_enabled;
         s.funnel_speed_mps = g.funnel_speed_mps;
         s.funnel_rate_hz = g.funnel_rate_hz;

@@ -221,3 +221,19 @@ fn turbulence_and_a_gust_are_flown_through() {
     ]);
     assert_landed(&rec, "moderate turbulence");
 }
+
+#[test]
+fn windy_scenario_lands_with_the_wind_forecast() {
+    // Power-law wind (7 m/s at 10 m, 19 m/s at 10 km), a 1-cosine gust and moderate
+    // turbulence; guidance plans with the mean profile as its forecast.
+    let sc = load_scenario(
+        Some(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../scenarios/rlv-windy.toml"
+        ))),
+        &[],
+    )
+    .expect("scenario");
+    let rec = fly_scenario(&sc, SolverChoice::Clarabel).expect("flight ran");
+    assert_landed(&rec, "rlv-windy");
+}

@@ -225,6 +225,7 @@ mod tests {
                 subsonic: 1.7,
                 width: 0.05,
             },
+            wind: crate::guidance::settings::WindTable::still_air(),
         };
         (veh, Scales::new(32_000.0, 12_000.0, 9.81))
     }

@@ -51,4 +51,4 @@ mod tests;
 pub use check::{Violations, reintegrate, violations};
 pub use model::DragModel;
 pub use scvx::{CallStats, GuidanceStatus, IterationRecord, Scvx};
-pub use settings::{CAeroMode, CdTable, GuidanceSettings, Objective, SettingsError};
+pub use settings::{CAeroMode, CdTable, GuidanceSettings, Objective, SettingsError, WindTable};

@@ -71,6 +71,8 @@ pub struct Vehicle {
     pub gravity_mps2: f64,
     /// Drag coefficient model.
     pub drag: DragModel,
+    /// Wind forecast: drag acts on the airspeed `v - w(h)`.
+    pub wind: super::settings::WindTable,
 }
 
 /// Right-hand side and Jacobians at one point (SI units).
@@ -94,10 +96,12 @@ impl Vehicle {
     /// Drag force (N) at altitude `h_m` and velocity `v`.
     pub fn drag_n(&self, h_m: f64, v: &[f64; 3]) -> [f64; 3] {
         let at = atmos::sample(h_m);
-        let speed = norm3(v);
+        let (w, _) = self.wind.at(h_m);
+        let va = [v[0] - w[0], v[1] - w[1], v[2] - w[2]];
+        let speed = norm3(&va);
         let (c, _) = self.drag.coefficient(speed / at.sound_speed_mps);
         let k = -0.5 * at.density_kgpm3 * self.s_ref_m2 * c * speed;
-        [k * v[0], k * v[1], k * v[2]]
+        [k * va[0], k * va[1], k * va[2]]
     }
 
     /// `f(x, u)` only.
@@ -123,13 +127,16 @@ impl Vehicle {
         let at = atmos::sample(x[1]);
         let m = if x[0] > 1e-9 { x[0] } else { 1e-9 };
         let v = [x[4], x[5], x[6]];
-        let speed = norm3(&v);
+        // Drag acts on the airspeed; the wind forecast depends on altitude only.
+        let (w, dw_dh) = self.wind.at(x[1]);
+        let va = [v[0] - w[0], v[1] - w[1], v[2] - w[2]];
+        let speed = norm3(&va);
         let a_snd = at.sound_speed_mps;
         let mach = speed / a_snd;
         let (c, dc_dmach) = self.drag.coefficient(mach);
         let q = 0.5 * at.density_kgpm3 * self.s_ref_m2;
         let kd = -q * c * speed;
-        let d = [kd * v[0], kd * v[1], kd * v[2]];
+        let d = [kd * va[0], kd * va[1], kd * va[2]];
         let tn = norm3(u);
         let mut e = Eval {
             f: [
@@ -155,23 +162,30 @@ impl Vehicle {
             e.a[1 + i][4 + i] = 1.0;
         }
         // Velocity rows.
-        // dD/dv = -q [c (|v| I + v v^T / |v|) + |v| v (dc/dM dM/dv)^T], dM/dv = v / (|v| a).
-        // dD/dh = -q_s |v| v [rho' c + rho dc/dM dM/dh] with dM/dh = -|v| a' / a^2.
+        // With the airspeed va = v - w(h):
+        // dD/dv = -q [c (|va| I + va va^T / |va|) + |va| va (dc/dM dM/dva)^T], dM/dva =
+        // va / (|va| a); dD/dh = -q_s |va| va [rho' c + rho dc/dM dM/dh] - dD/dv dw/dh with
+        // dM/dh = -|va| a' / a^2.
         let mut dd_dv = [[0.0; 3]; 3];
         let mut dd_dh = [0.0; 3];
         if speed > 1e-9 {
             for i in 0..3 {
                 for j in 0..3 {
                     let id = if i == j { speed } else { 0.0 };
-                    let mach_term = speed * v[i] * dc_dmach * v[j] / (speed * a_snd);
-                    dd_dv[i][j] = -q * (c * (id + v[i] * v[j] / speed) + mach_term);
+                    let mach_term = speed * va[i] * dc_dmach * va[j] / (speed * a_snd);
+                    dd_dv[i][j] = -q * (c * (id + va[i] * va[j] / speed) + mach_term);
                 }
                 let dmach_dh = -speed * at.dsound_speed_dh / (a_snd * a_snd);
                 dd_dh[i] = -0.5
                     * self.s_ref_m2
                     * speed
-                    * v[i]
+                    * va[i]
                     * (at.ddensity_dh * c + at.density_kgpm3 * dc_dmach * dmach_dh);
+            }
+            for i in 0..3 {
+                for j in 0..3 {
+                    dd_dh[i] -= dd_dv[i][j] * dw_dh[j];
+                }
             }
         }
         for i in 0..3 {
@@ -281,7 +295,33 @@ mod tests {
             s_ref_m2: 7.14,
             gravity_mps2: 9.81,
             drag,
+            wind: crate::guidance::settings::WindTable::still_air(),
         }
+    }
+
+    /// A wind forecast whose segment around 8 km has a shear in both components.
+    fn sheared() -> crate::guidance::settings::WindTable {
+        crate::guidance::settings::WindTable::from_points(&[
+            (0.0, [0.0, 0.0]),
+            (5000.0, [15.0, -4.0]),
+            (12_000.0, [35.0, 6.0]),
+        ])
+        .unwrap()
+    }
+
+    #[test]
+    fn wind_table_interpolates_and_holds_its_ends() {
+        let w = sheared();
+        let (a, d) = w.at(8500.0);
+        assert!((a[1] - (15.0 + 20.0 * 0.5)).abs() < 1e-12 && (a[2] - 1.0).abs() < 1e-12);
+        assert!((d[1] - 20.0 / 7000.0).abs() < 1e-15 && a[0] == 0.0 && d[0] == 0.0);
+        assert_eq!(w.at(20_000.0), ([0.0, 35.0, 6.0], [0.0; 3]));
+        assert_eq!(w.at(-5.0), ([0.0; 3], [0.0; 3]));
+        // Drag acts on the airspeed: flying with the wind's velocity, there is none.
+        let mut veh = vehicle(DragModel::Constant(1.0));
+        veh.wind = w;
+        let d = veh.drag_n(8500.0, &[0.0, 25.0, 1.0]);
+        assert!(d.iter().all(|c| c.abs() < 1e-9), "{d:?}");
     }
 
     #[test]
@@ -297,8 +337,10 @@ mod tests {
         // Near Mach 1 at 8 km (a ~ 308 m/s) so the switch slope matters.
         let x = [9000.0, 8000.0, -3000.0, 200.0, -250.0, 150.0, 30.0];
         let u = [60_000.0, -20_000.0, 5_000.0];
-        for drag in drags {
-            let veh = vehicle(drag);
+        let winds = [crate::guidance::settings::WindTable::still_air(), sheared()];
+        for (drag, wind) in drags.into_iter().flat_map(|d| winds.map(|w| (d, w))) {
+            let mut veh = vehicle(drag);
+            veh.wind = wind;
             let e = veh.eval(&x, &u);
             let f0 = veh.rhs(&x, &u);
             for i in 0..NX {

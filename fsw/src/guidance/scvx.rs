@@ -207,6 +207,8 @@ struct AeroCone {
     speed_mps: f64,
     /// Angle times dynamic pressure, rad Pa.
     rad_pa: f64,
+    /// Wind forecast (the cone's axis is the anti-airspeed direction).
+    wind: super::settings::WindTable,
     /// Angle bounds, rad.
     min_rad: f64,
     /// Upper angle bound, rad.
@@ -216,7 +218,12 @@ struct AeroCone {
 impl AeroCone {
     /// Unit anti-airspeed direction and the secant of the allowed angle at a node.
     fn at(&self, x: &[f64; NX]) -> ([f64; 3], f64) {
-        let v = [x[4], x[5], x[6]];
+        let (w, _) = self.wind.at(x[1] * self.length_m);
+        let v = [
+            x[4] - w[0] / self.speed_mps,
+            x[5] - w[1] / self.speed_mps,
+            x[6] - w[2] / self.speed_mps,
+        ];
         let n = norm3(&v);
         if !(n > 1e-9) {
             return ([1.0, 0.0, 0.0], 1.0 / libm::cos(self.max_rad));
@@ -594,6 +601,7 @@ impl Scvx {
             s_ref_m2: settings.s_ref_m2,
             gravity_mps2: settings.gravity_mps2,
             drag,
+            wind: settings.wind,
         }
     }
 
@@ -864,6 +872,7 @@ impl Scvx {
                     length_m: l,
                     speed_mps: v,
                     rad_pa: st.aero_cone_deg_kpa * (core::f64::consts::PI / 180.0) * 1000.0,
+                    wind: st.wind,
                     min_rad: st.aero_cone_min_deg * (core::f64::consts::PI / 180.0),
                     max_rad: st.aero_cone_max_deg * (core::f64::consts::PI / 180.0),
                 })

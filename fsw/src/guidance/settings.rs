@@ -11,6 +11,113 @@ pub const MIN_NODES: usize = crate::config::GUIDANCE_NODES_MIN;
 /// Capacity of the onboard drag-coefficient table ([`CdTable`]).
 pub const CD_TABLE_CAPACITY: usize = 16;
 
+/// Capacity of the onboard wind forecast ([`WindTable`]).
+pub const WIND_TABLE_CAPACITY: usize = 12;
+
+/// Onboard wind forecast: horizontal wind (inertial y east, z north, m/s) against geometric
+/// altitude, linear between points and constant beyond the ends; no points means still air.
+/// It plays the part of a day-of-flight wind sounding: guidance computes drag (and the
+/// aerodynamic cone's axis) from the airspeed `v - w(h)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WindTable {
+    alt_m: [f64; WIND_TABLE_CAPACITY],
+    wind_mps: [[f64; 2]; WIND_TABLE_CAPACITY],
+    len: usize,
+}
+
+impl Default for WindTable {
+    fn default() -> Self {
+        Self::still_air()
+    }
+}
+
+impl WindTable {
+    /// No wind.
+    pub const fn still_air() -> Self {
+        Self {
+            alt_m: [0.0; WIND_TABLE_CAPACITY],
+            wind_mps: [[0.0; 2]; WIND_TABLE_CAPACITY],
+            len: 0,
+        }
+    }
+
+    /// Builds a table from `(alt_m, [east, north])` points; `None` beyond
+    /// [`WIND_TABLE_CAPACITY`]. Ordering and values are checked by [`WindTable::validate`].
+    pub fn from_points(points: &[(f64, [f64; 2])]) -> Option<Self> {
+        if points.len() > WIND_TABLE_CAPACITY {
+            return None;
+        }
+        let mut t = Self::still_air();
+        for (i, &(h, w)) in points.iter().enumerate() {
+            t.alt_m[i] = h;
+            t.wind_mps[i] = w;
+        }
+        t.len = points.len();
+        Some(t)
+    }
+
+    /// Number of points.
+    pub const fn len(&self) -> usize {
+        self.len
+    }
+
+    /// `true` for still air.
+    pub const fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Altitudes strictly increasing, winds finite and below 200 m/s.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        if self.len > WIND_TABLE_CAPACITY {
+            return Err(SettingsError::new("wind", "at most 12 points"));
+        }
+        for i in 0..self.len {
+            let (h, w) = (self.alt_m[i], self.wind_mps[i]);
+            if !h.is_finite() || (i > 0 && h <= self.alt_m[i - 1]) {
+                return Err(SettingsError::new(
+                    "wind.alt_m",
+                    "must be finite and strictly increasing",
+                ));
+            }
+            if !w.iter().all(|c| c.is_finite() && c.abs() < 200.0) {
+                return Err(SettingsError::new("wind.wind_mps", "must be below 200 m/s"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Wind (inertial, x up: always 0) and its altitude derivative, 1/s, at `alt_m`.
+    pub fn at(&self, alt_m: f64) -> ([f64; 3], [f64; 3]) {
+        let n = self.len.min(WIND_TABLE_CAPACITY);
+        if n == 0 {
+            return ([0.0; 3], [0.0; 3]);
+        }
+        let (alt, w) = (&self.alt_m[..n], &self.wind_mps[..n]);
+        let (first, last) = (w[0], w[n - 1]);
+        if !(alt_m > alt[0]) {
+            return ([0.0, first[0], first[1]], [0.0; 3]);
+        }
+        if alt_m >= alt[n - 1] {
+            return ([0.0, last[0], last[1]], [0.0; 3]);
+        }
+        let mut i = 0;
+        while i + 2 < n && alt_m >= alt[i + 1] {
+            i += 1;
+        }
+        let (h0, h1) = (alt[i], alt[i + 1]);
+        let f = (alt_m - h0) / (h1 - h0);
+        let d = |k: usize| (w[i + 1][k] - w[i][k]) / (h1 - h0);
+        (
+            [
+                0.0,
+                w[i][0] + f * (w[i + 1][0] - w[i][0]),
+                w[i][1] + f * (w[i + 1][1] - w[i][1]),
+            ],
+            [0.0, d(0), d(1)],
+        )
+    }
+}
+
 /// Largest number of SCvx iterations a call may take (capacity of the per-iteration log).
 pub const MAX_SCVX_ITERATIONS: usize = 64;
 
@@ -199,6 +306,8 @@ pub struct GuidanceSettings {
     pub aero_cone_min_deg: f64,
     /// Largest allowed angle (thin air), deg (below 90).
     pub aero_cone_max_deg: f64,
+    /// Onboard wind forecast (still air by default).
+    pub wind: WindTable,
     /// Fraction of the maximum thrust the plan keeps in reserve for the tracking loop, in
     /// `[0, 0.5)`: the plan uses at most `(1 - thrust_margin) * thrust_max_n`, so a vehicle
     /// falling faster than planned (drag overestimated) can still be caught.
@@ -297,6 +406,7 @@ impl GuidanceSettings {
             aero_cone_deg_kpa: 100.0,
             aero_cone_min_deg: 3.0,
             aero_cone_max_deg: 80.0,
+            wind: WindTable::still_air(),
             thrust_margin: 0.0,
             funnel_enabled: false,
             funnel_speed_mps: 2.0,
@@ -402,6 +512,7 @@ impl GuidanceSettings {
         if !(self.aero_cone_max_deg.is_finite() && self.aero_cone_max_deg < 89.0) {
             return Err(e("aero_cone_max_deg", "must be below 89"));
         }
+        self.wind.validate()?;
         if !(self.thrust_margin >= 0.0 && self.thrust_margin < 0.5) {
             return Err(e("thrust_margin", "must be in [0, 0.5)"));
         }
