@@ -186,10 +186,12 @@ pub fn from_scenario(sc: &crate::scenario::Scenario) -> Result<ScenarioFlight, S
         fsw::guidance::CAeroMode::Adapted => set(&mut cfg, ids::C_AERO_MODE, 0, 2.0)?,
     }
     // The configuration measures the glide-slope cone from the vertical.
+    // With the cone disabled the planner ignores the value, which must still be valid: the
+    // shallowest cone the planner accepts (elevation 0.01 rad).
     let glide_from_vertical = if g.glide_slope_enabled {
         core::f64::consts::FRAC_PI_2 - g.glide_slope_rad
     } else {
-        core::f64::consts::FRAC_PI_2
+        core::f64::consts::FRAC_PI_2 - 0.01
     };
     set(&mut cfg, ids::GLIDE_SLOPE_RAD, 0, glide_from_vertical)?;
     set(&mut cfg, ids::POINTING_MAX_RAD, 0, g.pointing_max_rad)?;
