@@ -1,5 +1,7 @@
-//! Profiling aid: repeated embedded solves of one lean powered-descent SOCP (K from argv).
+//! Profiling aid: repeated embedded solves of one lean powered-descent SOCP (K from argv),
+//! or of a CBF file (`tools socp --dump-guidance DIR` writes the guidance SOCPs).
 //! `cargo run --release -p tools --example ipm_profile -- 50 200`
+//! `cargo run --release -p tools --example ipm_profile -- DIR/guidance_k50_00.cbf 200`
 #![allow(clippy::unwrap_used)]
 use fsw::solver::{ConicSolver, IpmSolver};
 fn main() {
@@ -11,7 +13,10 @@ fn main() {
         a.first().copied().unwrap_or(50),
         a.get(1).copied().unwrap_or(100),
     );
-    let p = tools::socp::problems::powered_descent_lean(k, 1);
+    let p = match std::env::args().nth(1).filter(|s| s.ends_with(".cbf")) {
+        Some(f) => tools::socp::cbf::parse(&std::fs::read_to_string(f).unwrap()).unwrap(),
+        None => tools::socp::problems::powered_descent_lean(k, 1),
+    };
     let mut e = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 18 }>::new());
     let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
     let t0 = std::time::Instant::now();

@@ -1,7 +1,8 @@
 //! Debug aid: solves one generated problem with both backends at default tolerances and with
 //! Clarabel at 1e-12, and prints how far each default-tolerance solution is from the tight one.
 //! `cargo run -p tools --example socp_one -- KIND SEED` (KIND 0 LP, 1 SOCP, 2 QP, 7 unbounded,
-//! 8 infeasible, 9 powered descent with K = SEED, 10 its QP variant).
+//! 8 infeasible, 9 powered descent with K = SEED, 10 its QP variant), or
+//! `... --example socp_one -- FILE.cbf` (e.g. a `tools socp --dump-guidance` file).
 #![allow(clippy::unwrap_used)]
 use fsw::solver::{ClarabelSolver, ConicSolver, IpmSolver, SolverSettings};
 use tools::socp::problems;
@@ -14,7 +15,11 @@ fn main() {
         a.first().copied().unwrap_or(0),
         a.get(1).copied().unwrap_or(0),
     );
+    let file = std::env::args().nth(1).filter(|s| s.ends_with(".cbf"));
     let p = match kind {
+        _ if file.is_some() => {
+            tools::socp::cbf::parse(&std::fs::read_to_string(file.unwrap()).unwrap()).unwrap()
+        }
         7 => problems::unbounded(seed),
         8 => problems::infeasible(seed),
         9 => problems::powered_descent(seed as usize, 1),

@@ -150,6 +150,9 @@ enum CbfCone {
     Neg,
     Zero,
     Quad,
+    /// Rotated quadratic cone; accepted only as the epigraph of a diagonal `P` (see
+    /// [`write`]).
+    QuadRot,
 }
 
 struct Lines<'a> {
@@ -232,15 +235,17 @@ fn read_cones(
             "L-" => CbfCone::Neg,
             "L=" => CbfCone::Zero,
             "Q" => CbfCone::Quad,
+            "QR" if section == "CON" => CbfCone::QuadRot,
             other => {
                 return Err(l.err(format!(
-                    "unsupported cone '{other}' (supported: F, L+, L-, L=, Q)"
+                    "unsupported cone '{other}' (supported: F, L+, L-, L=, Q; QR only as the last CON cone holding a diagonal quadratic objective)"
                 )));
             }
         };
         let dim = parse_usize(l, t.next(), "cone dimension")?;
         no_more(l, t)?;
-        if dim == 0 || (kind == CbfCone::Quad && dim < 2) {
+        if dim == 0 || (kind == CbfCone::Quad && dim < 2) || (kind == CbfCone::QuadRot && dim < 3)
+        {
             return Err(l.err(format!("cone {name} of dimension {dim} is invalid")));
         }
         sum = sum.saturating_add(dim);
@@ -369,11 +374,20 @@ pub fn parse(text: &str) -> Result<OwnedProblem, CbfError> {
             message: "missing VER section".into(),
         });
     }
-    let vars = vars.ok_or_else(|| CbfError {
+    let mut vars = vars.ok_or_else(|| CbfError {
         line: 0,
         message: "missing VAR section".into(),
     })?;
-    let cons = cons.unwrap_or_default();
+    let mut cons = cons.unwrap_or_default();
+    let pdiag = take_quadratic_epigraph(
+        &mut vars,
+        &mut cons,
+        &mut n,
+        &mut mc,
+        &mut obj_a,
+        &mut acoord,
+        &mut bcoord,
+    )?;
 
     // Constraint rows: map each CBF row to a solver row (or drop it for F) with a sign.
     let mut row_of = vec![None::<(usize, f64)>; mc];
@@ -434,6 +448,18 @@ pub fn parse(text: &str) -> Result<OwnedProblem, CbfError> {
         c[j] += if maximise { -v } else { v };
     }
     let mut p = OwnedProblem::from_triplets(n, m, trip, c, b, cones);
+    if let Some(d) = pdiag {
+        let mut colptr = vec![0usize; n + 1];
+        let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
+        for j in 0..n {
+            if d[j] != 0.0 {
+                rowval.push(j);
+                nzval.push(d[j]);
+            }
+            colptr[j + 1] = rowval.len();
+        }
+        p.p = Some((colptr, rowval, nzval));
+    }
     p.objective_offset = if maximise { -obj_b } else { obj_b };
     p.maximise = maximise;
     p.view().validate().map_err(|e| CbfError {
@@ -443,20 +469,145 @@ pub fn parse(text: &str) -> Result<OwnedProblem, CbfError> {
     Ok(p)
 }
 
-/// Writes a problem in CBF (version 3). Refused if it has a quadratic objective (CBF has none).
+/// Recognises the epigraph of a diagonal quadratic objective written by [`write`] (last
+/// `CON` cone `QR`, last variable `t` free with cost 1 and used only in that cone's first
+/// row, second row the constant 1, then one `√p_jj · x_j` per row) and turns it back into
+/// `diag(P)`. Any other use of `QR` is refused.
+#[allow(clippy::type_complexity)]
+fn take_quadratic_epigraph(
+    vars: &mut Vec<(CbfCone, usize)>,
+    cons: &mut Vec<(CbfCone, usize)>,
+    n: &mut usize,
+    mc: &mut usize,
+    obj_a: &mut Vec<(usize, f64)>,
+    acoord: &mut Vec<(usize, usize, f64, usize)>,
+    bcoord: &mut Vec<(usize, f64, usize)>,
+) -> Result<Option<Vec<f64>>, CbfError> {
+    let refuse = |what: &str| CbfError {
+        line: 0,
+        message: format!(
+            "QR cone: {what} (QR is supported only as the epigraph of a diagonal quadratic objective, as `tools socp` writes it)"
+        ),
+    };
+    let nqr = cons.iter().filter(|c| c.0 == CbfCone::QuadRot).count();
+    if nqr == 0 {
+        return Ok(None);
+    }
+    let Some(&(CbfCone::QuadRot, d)) = cons.last() else {
+        return Err(refuse("not the last CON cone"));
+    };
+    if nqr > 1 {
+        return Err(refuse("more than one"));
+    }
+    if *n == 0 || vars.last().map(|v| v.0) != Some(CbfCone::Free) {
+        return Err(refuse("the last variable is not free"));
+    }
+    let (t, r0) = (*n - 1, *mc - d);
+    let in_cone = |i: usize| i >= r0;
+    let mut row_var: Vec<Option<(usize, f64)>> = vec![None; d];
+    for &(i, j, v, line) in acoord.iter() {
+        if in_cone(i) {
+            let r = i - r0;
+            let ok = row_var[r].is_none() && r != 1 && ((r == 0) == (j == t));
+            if !ok || (r == 0 && v != 1.0) {
+                return Err(CbfError {
+                    line,
+                    ..refuse("unexpected coefficient")
+                });
+            }
+            row_var[r] = Some((j, v));
+        } else if j == t {
+            return Err(CbfError {
+                line,
+                ..refuse("the epigraph variable appears in another constraint")
+            });
+        }
+    }
+    let mut b1 = 0.0;
+    for &(i, v, line) in bcoord.iter() {
+        if in_cone(i) {
+            if i - r0 != 1 {
+                return Err(CbfError {
+                    line,
+                    ..refuse("constant outside the second row")
+                });
+            }
+            b1 += v;
+        }
+    }
+    if b1 != 1.0 {
+        return Err(refuse("the second row is not the constant 1"));
+    }
+    if obj_a.iter().filter(|e| e.0 == t).map(|e| e.1).sum::<f64>() != 1.0 {
+        return Err(refuse("the epigraph variable's cost is not 1"));
+    }
+    let mut diag = vec![0.0; t];
+    for r in 0..d {
+        match (r, row_var[r]) {
+            (0, Some(_)) | (1, None) => {}
+            (r, Some((j, a))) if r >= 2 && diag[j] == 0.0 && a != 0.0 => diag[j] = a * a,
+            _ => return Err(refuse("a row is not one distinct variable")),
+        }
+    }
+    acoord.retain(|e| !in_cone(e.0));
+    bcoord.retain(|e| !in_cone(e.0));
+    obj_a.retain(|e| e.0 != t);
+    cons.pop();
+    *mc = r0;
+    if let Some(last) = vars.last_mut() {
+        last.1 -= 1;
+        if last.1 == 0 {
+            vars.pop();
+        }
+    }
+    *n = t;
+    Ok(Some(diag))
+}
+
+/// Writes a problem in CBF (version 3).
+///
+/// CBF has no quadratic objective. A diagonal `P ≥ 0` (what guidance uses) is written
+/// exactly as its epigraph: an extra free variable `t` with cost 1 and a last `QR` cone
+/// `(t, 1, √p_jj·x_j …)`, i.e. `2t ≥ Σ p_jj x_j²`. [`parse`] turns that cone back into `P`.
+/// Any other `P` is refused.
 pub fn write(p: &ConicProblem<'_>) -> Result<String, String> {
     use std::fmt::Write as _;
-    if p.p.as_ref().is_some_and(|q| q.nnz() > 0) {
-        return Err("CBF cannot represent a quadratic objective (P ≠ 0)".into());
-    }
     p.validate().map_err(|e| e.to_string())?;
-    let mut o = String::new();
     let (n, m) = (p.n(), p.m());
+    // Diagonal P entries (j, p_jj), p_jj > 0.
+    let mut quad: Vec<(usize, f64)> = Vec::new();
+    if let Some(q) = &p.p {
+        for j in 0..n {
+            for k in q.colptr[j]..q.colptr[j + 1] {
+                let v = q.nzval[k];
+                if q.rowval[k] != j && v != 0.0 {
+                    return Err("CBF output supports only a diagonal quadratic objective".into());
+                }
+                if v < 0.0 {
+                    return Err("P has a negative diagonal entry".into());
+                }
+                if v > 0.0 {
+                    quad.push((j, v));
+                }
+            }
+        }
+    }
+    let epi = !quad.is_empty();
+    let (nv, mq) = if epi {
+        (n + 1, m + quad.len() + 2)
+    } else {
+        (n, m)
+    };
+    let mut o = String::new();
     let _ = writeln!(
         o,
-        "# written by rlv tools socp: s = b - A x in K\nVER\n3\n\nOBJSENSE\nMIN\n\nVAR\n{n} 1\nF {n}\n"
+        "# written by rlv tools socp: s = b - A x in K\nVER\n3\n\nOBJSENSE\nMIN\n\nVAR\n{nv} 1\nF {nv}\n"
     );
-    let _ = writeln!(o, "CON\n{m} {}", p.cones.len());
+    let _ = writeln!(
+        o,
+        "CON\n{mq} {}",
+        p.cones.len() + usize::from(epi)
+    );
     for c in p.cones {
         let _ = match *c {
             Cone::Zero(d) => writeln!(o, "L= {d}"),
@@ -464,26 +615,42 @@ pub fn write(p: &ConicProblem<'_>) -> Result<String, String> {
             Cone::SecondOrder(d) => writeln!(o, "Q {d}"),
         };
     }
-    let nzc = p.c.iter().filter(|v| **v != 0.0).count();
+    if epi {
+        let _ = writeln!(o, "QR {}", quad.len() + 2);
+    }
+    let nzc = p.c.iter().filter(|v| **v != 0.0).count() + usize::from(epi);
     let _ = writeln!(o, "\nOBJACOORD\n{nzc}");
     for (j, v) in p.c.iter().enumerate() {
         if *v != 0.0 {
             let _ = writeln!(o, "{j} {v:e}");
         }
     }
+    if epi {
+        let _ = writeln!(o, "{n} 1");
+    }
     // Keep explicit zeros of A: they hold places in the sparsity pattern.
-    let _ = writeln!(o, "\nACOORD\n{}", p.a.nnz());
+    let extra = if epi { quad.len() + 1 } else { 0 };
+    let _ = writeln!(o, "\nACOORD\n{}", p.a.nnz() + extra);
     for j in 0..n {
         for k in p.a.colptr[j]..p.a.colptr[j + 1] {
             let _ = writeln!(o, "{} {j} {:e}", p.a.rowval[k], -p.a.nzval[k]);
         }
     }
-    let nzb = p.b.iter().filter(|v| **v != 0.0).count();
+    if epi {
+        let _ = writeln!(o, "{m} {n} 1");
+        for (r, &(j, v)) in quad.iter().enumerate() {
+            let _ = writeln!(o, "{} {j} {:e}", m + 2 + r, v.sqrt());
+        }
+    }
+    let nzb = p.b.iter().filter(|v| **v != 0.0).count() + usize::from(epi);
     let _ = writeln!(o, "\nBCOORD\n{nzb}");
     for (i, v) in p.b.iter().enumerate() {
         if *v != 0.0 {
             let _ = writeln!(o, "{i} {v:e}");
         }
+    }
+    if epi {
+        let _ = writeln!(o, "{} 1", m + 1);
     }
     Ok(o)
 }
@@ -518,6 +685,27 @@ mod tests {
     }
 
     #[test]
+    fn diagonal_quadratic_objective_round_trips() {
+        let mut p = parse(SMALL).unwrap();
+        p.p = Some((vec![0, 0, 1], vec![1], vec![2.5]));
+        let text = write(&p.view()).unwrap();
+        assert!(text.contains("QR 3"), "{text}");
+        let q = parse(&text).unwrap();
+        assert_eq!((q.n, q.m), (p.n, p.m));
+        assert_eq!((&q.colptr, &q.rowval, &q.nzval), (&p.colptr, &p.rowval, &p.nzval));
+        assert_eq!((&q.b, &q.c, &q.cones), (&p.b, &p.c, &p.cones));
+        let (pc, pr, pv) = q.p.clone().unwrap();
+        assert_eq!((pc, pr), (vec![0, 0, 1], vec![1]));
+        assert!((pv[0] - 2.5).abs() < 1e-15);
+        // Off-diagonal P is refused; a QR cone used otherwise is refused by the reader.
+        p.p = Some((vec![0, 0, 2], vec![0, 1], vec![1.0, 1.0]));
+        assert!(write(&p.view()).unwrap_err().contains("diagonal"));
+        assert!(text.ends_with("\n4 1\n"), "{text}");
+        let bad = text.replace("\n4 1\n", "\n4 2\n");
+        assert!(parse(&bad).unwrap_err().message.contains("constant 1"));
+    }
+
+    #[test]
     fn errors_carry_line_numbers() {
         let bad = SMALL.replace("2 1 1.0", "2 7 1.0");
         let e = parse(&bad).unwrap_err();
@@ -525,7 +713,9 @@ mod tests {
         assert!(e.message.contains("variable index 7"), "{e}");
         let bad = SMALL.replace("Q 3", "QR 3");
         let e = parse(&bad).unwrap_err();
-        assert_eq!(e.line, 14);
+        assert!(e.message.contains("QR cone"), "{e}");
+        let bad = SMALL.replace("Q 3", "Q 2\nQ 1");
+        assert_eq!(parse(&bad).unwrap_err().line, 15);
         let bad = SMALL.replace("1 0 1.0", "1 0 abc");
         assert_eq!(parse(&bad).unwrap_err().line, 23);
         let bad = SMALL.replace("3 1\nQ 3", "4 1\nQ 3");

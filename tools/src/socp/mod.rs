@@ -1,12 +1,16 @@
 //! `tools socp`: read SOCPs in CBF, solve them with the embedded solver and/or Clarabel,
-//! compare, and benchmark the two on the synthetic powered-descent family.
+//! compare, and benchmark the two on the real guidance SOCPs (and the synthetic
+//! powered-descent family).
 //!
 //! - [`cbf`]: CBF reader (line-numbered errors) and writer.
+//! - [`guidance`]: the SOCPs of one nominal guidance call, recorded through a
+//!   [`ConicSolver`] wrapper (`--dump-guidance DIR` writes them as CBF).
 //! - [`problems`]: seeded generators (known-optimum random problems, infeasible/unbounded
 //!   instances, the powered-descent family).
 //! - [`run`]: the command.
 
 pub mod cbf;
+pub mod guidance;
 pub mod problems;
 
 use std::path::PathBuf;
@@ -48,9 +52,13 @@ pub struct SocpArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
-    /// Benchmark embedded versus Clarabel on the synthetic powered-descent family.
+    /// Benchmark embedded versus Clarabel on the SOCPs of one nominal guidance call per node
+    /// count (with `--synthetic`: on the synthetic powered-descent family).
     #[arg(long)]
     pub bench: bool,
+    /// `--bench` on the synthetic powered-descent family instead of the guidance SOCPs.
+    #[arg(long)]
+    pub synthetic: bool,
     /// Node counts for `--bench`.
     #[arg(long, value_delimiter = ',', default_value = "30,50")]
     pub nodes: Vec<usize>,
@@ -60,9 +68,14 @@ pub struct SocpArgs {
     /// Timed repetitions per instance for `--bench` (the minimum is reported).
     #[arg(long, default_value_t = 10)]
     pub reps: usize,
-    /// Benchmark the lean family (no virtual control, 11 variables per node) instead.
+    /// Benchmark the lean synthetic family (no virtual control, 11 variables per node)
+    /// instead (implies `--synthetic`).
     #[arg(long)]
     pub lean: bool,
+    /// Write the SOCPs of one nominal guidance call (built-in default scenario, `--nodes`
+    /// node counts) as CBF files `guidance_k{K}_{i}.cbf` into this directory.
+    #[arg(long, value_name = "DIR")]
+    pub dump_guidance: Option<PathBuf>,
     /// Write the synthetic powered-descent SOCP with this many nodes as CBF to `--out`.
     #[arg(long, value_name = "K")]
     pub write_pd: Option<usize>,
@@ -151,11 +164,17 @@ pub fn run(args: &SocpArgs) -> Result<()> {
         );
         return Ok(());
     }
+    if let Some(dir) = &args.dump_guidance {
+        return dump_guidance(dir, &args.nodes);
+    }
     if args.bench {
-        return bench(args);
+        if args.synthetic || args.lean {
+            return bench(args);
+        }
+        return bench_guidance(args);
     }
     let Some(path) = &args.cbf else {
-        bail!("give --cbf FILE, --bench or --write-pd K --out FILE");
+        bail!("give --cbf FILE, --bench, --dump-guidance DIR or --write-pd K --out FILE");
     };
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
@@ -268,7 +287,16 @@ fn clarabel_direct(p: &ConicProblem<'_>) -> (f64, f64, u32, f64) {
         p.a.rowval.to_vec(),
         p.a.nzval.to_vec(),
     );
-    let pm = ca::CscMatrix::zeros((p.n(), p.n()));
+    let pm = match &p.p {
+        Some(q) => ca::CscMatrix::new(
+            q.m,
+            q.n,
+            q.colptr.to_vec(),
+            q.rowval.to_vec(),
+            q.nzval.to_vec(),
+        ),
+        None => ca::CscMatrix::zeros((p.n(), p.n())),
+    };
     let cones: Vec<cs::SupportedConeT<f64>> = p
         .cones
         .iter()
@@ -467,6 +495,277 @@ fn bench(args: &SocpArgs) -> Result<()> {
             r.call_embedded_ms,
             r.call_clarabel_ms,
             r.call_clarabel_ms / r.call_embedded_ms
+        );
+    }
+    Ok(())
+}
+
+/// `tools socp --dump-guidance DIR`: one nominal guidance call per node count, as CBF.
+fn dump_guidance(dir: &std::path::Path, nodes: &[usize]) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    for &k in nodes {
+        let call = guidance::nominal_call(k)?;
+        for (i, p) in call.problems.iter().enumerate() {
+            let text = cbf::write(&p.view())
+                .map_err(|e| anyhow::anyhow!("K = {k}, SOCP {i}: {e}"))?;
+            let path = dir.join(format!("guidance_k{k}_{i:02}.cbf"));
+            std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
+        }
+        let (n, m) = call.problems.first().map_or((0, 0), |p| (p.n, p.m));
+        let statuses: Vec<String> = call
+            .infos
+            .iter()
+            .map(|r| match r {
+                Ok(i) => format!("{:?}", i.status),
+                Err(e) => format!("refused ({e})"),
+            })
+            .collect();
+        println!(
+            "K = {k}: {} SOCPs (n = {n}, m = {m}), guidance {} after {} SCvx iterations (status code {}), {} IPM iterations (Clarabel) -> {}/guidance_k{k}_*.cbf\n  Clarabel statuses: {}",
+            call.problems.len(),
+            if call.report.converged { "converged" } else { "did NOT converge" },
+            call.report.iterations,
+            call.report.status_code,
+            call.report.solver_iterations,
+            dir.display(),
+            statuses.join(", ")
+        );
+    }
+    Ok(())
+}
+
+/// Timing of the SOCPs of one nominal guidance call (`tools socp --bench`).
+#[derive(Clone, Debug, Serialize)]
+pub struct GuidanceBenchRow {
+    /// Nodes.
+    pub nodes: usize,
+    /// SOCPs in the call.
+    pub socps: usize,
+    /// Variables.
+    pub n: usize,
+    /// Rows.
+    pub m: usize,
+    /// Stored entries of the KKT upper triangle.
+    pub nnz_kkt: usize,
+    /// Entries of `L`.
+    pub nnz_l: usize,
+    /// Exact embedded workspace bytes of this problem family (`requirement().bytes()`).
+    pub workspace_bytes: usize,
+    /// Embedded workspace bytes after setup (what the iterations use).
+    pub workspace_solve_bytes: usize,
+    /// Embedded IPM iterations, mean per SOCP.
+    pub iter_embedded: f64,
+    /// Clarabel IPM iterations, mean per SOCP.
+    pub iter_clarabel: f64,
+    /// Embedded solve (symbolic factorisation cached), mean per SOCP of the minima, ms.
+    pub embedded_ms: f64,
+    /// Clarabel `solve()` only, mean per SOCP of the minima, ms.
+    pub clarabel_solve_ms: f64,
+    /// Clarabel setup + solve (the `ClarabelSolver` adapter), mean per SOCP, ms.
+    pub clarabel_total_ms: f64,
+    /// Smallest per-SOCP ratio `clarabel_solve / embedded`.
+    pub min_ratio_solve: f64,
+    /// Largest per-SOCP ratio `clarabel_solve / embedded`.
+    pub max_ratio_solve: f64,
+    /// Largest relative objective difference over the SOCPs.
+    pub max_rel_obj_diff: f64,
+    /// The call's SOCPs in sequence on one fresh embedded solver (one setup), ms (minimum).
+    pub call_embedded_ms: f64,
+    /// The same SOCPs through Clarabel, setup + solve each (the adapter), ms (minimum).
+    pub call_clarabel_ms: f64,
+    /// The same SOCPs through Clarabel, `solve()` only, ms (sum of the minima).
+    pub call_clarabel_solve_ms: f64,
+    /// A whole cold `plan()` call with the embedded backend, ms (minimum).
+    pub plan_embedded_ms: f64,
+    /// A whole cold `plan()` call with the Clarabel adapter, ms (minimum).
+    pub plan_clarabel_ms: f64,
+}
+
+/// `tools socp --bench`: embedded versus Clarabel on the SOCPs of one nominal guidance call
+/// per node count, measured in one run on the same problems.
+fn bench_guidance(args: &SocpArgs) -> Result<()> {
+    let mut rows = Vec::new();
+    let reps = args.reps.max(1);
+    for &k in &args.nodes {
+        let call = guidance::nominal_call(k)?;
+        let mut solver = Box::new(Embedded::new());
+        let nsocp = call.problems.len();
+        let mut row = GuidanceBenchRow {
+            nodes: k,
+            socps: nsocp,
+            n: 0,
+            m: 0,
+            nnz_kkt: 0,
+            nnz_l: 0,
+            workspace_bytes: 0,
+            workspace_solve_bytes: 0,
+            iter_embedded: 0.0,
+            iter_clarabel: 0.0,
+            embedded_ms: 0.0,
+            clarabel_solve_ms: 0.0,
+            clarabel_total_ms: 0.0,
+            min_ratio_solve: f64::INFINITY,
+            max_ratio_solve: 0.0,
+            max_rel_obj_diff: 0.0,
+            call_embedded_ms: 0.0,
+            call_clarabel_ms: 0.0,
+            call_clarabel_solve_ms: 0.0,
+            plan_embedded_ms: f64::NAN,
+            plan_clarabel_ms: f64::NAN,
+        };
+        let w = 1.0 / nsocp.max(1) as f64;
+        for (i, p) in call.problems.iter().enumerate() {
+            let view = p.view();
+            let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
+            let info = solver
+                .solve(&view, &mut x, &mut s, &mut z)
+                .map_err(|e| anyhow::anyhow!("K = {k}, SOCP {i}: {e}"))?;
+            if !info.status.is_usable() {
+                bail!("K = {k}, SOCP {i}: embedded status {:?}", info.status);
+            }
+            let mut best = f64::INFINITY;
+            for _ in 0..reps {
+                let t0 = Instant::now();
+                let i2 = solver
+                    .solve(&view, &mut x, &mut s, &mut z)
+                    .map_err(|e| anyhow::anyhow!("{e}"))?;
+                best = best.min(t0.elapsed().as_secs_f64());
+                std::hint::black_box(i2);
+            }
+            let (mut cs_best, mut ct_best, mut cit, mut cobj) =
+                (f64::INFINITY, f64::INFINITY, 0, 0.0);
+            for _ in 0..reps {
+                let (cs_t, ct_t, it, obj) = clarabel_direct(&view);
+                cs_best = cs_best.min(cs_t);
+                ct_best = ct_best.min(ct_t);
+                cit = it;
+                cobj = obj;
+            }
+            let req = solver.requirement();
+            row.n = p.n;
+            row.m = p.m;
+            row.nnz_kkt = req.nnz_kkt;
+            row.nnz_l = req.nnz_l;
+            row.workspace_bytes = req.bytes();
+            row.workspace_solve_bytes = 8 * req.f64_len + 4 * req.u32_len;
+            row.iter_embedded += w * f64::from(info.iterations);
+            row.iter_clarabel += w * f64::from(cit);
+            row.embedded_ms += w * best * 1e3;
+            row.clarabel_solve_ms += w * cs_best * 1e3;
+            row.clarabel_total_ms += w * ct_best * 1e3;
+            row.call_clarabel_solve_ms += cs_best * 1e3;
+            row.min_ratio_solve = row.min_ratio_solve.min(cs_best / best);
+            row.max_ratio_solve = row.max_ratio_solve.max(cs_best / best);
+            row.max_rel_obj_diff = row.max_rel_obj_diff.max(rel_diff(info.objective, cobj));
+        }
+        // The call's SOCPs in sequence: embedded sets up once, the adapter every time.
+        let (mut best_e, mut best_c) = (f64::INFINITY, f64::INFINITY);
+        for _ in 0..reps.clamp(1, 5) {
+            *solver = Embedded::new();
+            let t0 = Instant::now();
+            for p in &call.problems {
+                let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
+                let info = solver
+                    .solve(&p.view(), &mut x, &mut s, &mut z)
+                    .map_err(|e| anyhow::anyhow!("{e}"))?;
+                std::hint::black_box(info);
+            }
+            best_e = best_e.min(t0.elapsed().as_secs_f64());
+            let mut cla = ClarabelSolver::new(SolverSettings::default());
+            let t0 = Instant::now();
+            for p in &call.problems {
+                let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
+                let info = cla
+                    .solve(&p.view(), &mut x, &mut s, &mut z)
+                    .map_err(|e| anyhow::anyhow!("{e}"))?;
+                std::hint::black_box(info);
+            }
+            best_c = best_c.min(t0.elapsed().as_secs_f64());
+        }
+        row.call_embedded_ms = best_e * 1e3;
+        row.call_clarabel_ms = best_c * 1e3;
+        // Whole cold guidance calls (SCvx included) with each backend.
+        let (mut pe, mut pc) = (f64::INFINITY, f64::INFINITY);
+        let mut emb = Box::new(Embedded::new());
+        for _ in 0..reps.clamp(1, 3) {
+            let (r, t, back) = guidance::timed_call(k, emb)?;
+            emb = back;
+            if !r.converged {
+                bail!("K = {k}: the guidance call with the embedded solver did not converge");
+            }
+            pe = pe.min(t);
+            let (r, t, _) =
+                guidance::timed_call(k, Box::new(ClarabelSolver::new(SolverSettings::default())))?;
+            if !r.converged {
+                bail!("K = {k}: the guidance call with Clarabel did not converge");
+            }
+            pc = pc.min(t);
+        }
+        row.plan_embedded_ms = pe * 1e3;
+        row.plan_clarabel_ms = pc * 1e3;
+        rows.push(row);
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+        return Ok(());
+    }
+    println!(
+        "SOCPs of one nominal guidance call (built-in default scenario), {reps} reps (minimum), single thread"
+    );
+    println!(
+        "{:>3} {:>5} {:>5} {:>5} {:>7} {:>7} {:>9} {:>9} {:>6} {:>6} {:>9} {:>10} {:>10} {:>7} {:>11} {:>9}",
+        "K",
+        "socps",
+        "n",
+        "m",
+        "nnzKKT",
+        "nnzL",
+        "ws[KiB]",
+        "wsit[KiB]",
+        "it_e",
+        "it_c",
+        "emb[ms]",
+        "cla_s[ms]",
+        "cla_t[ms]",
+        "x_solve",
+        "x_range",
+        "rel_obj"
+    );
+    for r in &rows {
+        println!(
+            "{:>3} {:>5} {:>5} {:>5} {:>7} {:>7} {:>9.1} {:>9.1} {:>6.1} {:>6.1} {:>9.3} {:>10.3} {:>10.3} {:>7.2} {:>5.2}-{:<5.2} {:>9.2e}",
+            r.nodes,
+            r.socps,
+            r.n,
+            r.m,
+            r.nnz_kkt,
+            r.nnz_l,
+            r.workspace_bytes as f64 / 1024.0,
+            r.workspace_solve_bytes as f64 / 1024.0,
+            r.iter_embedded,
+            r.iter_clarabel,
+            r.embedded_ms,
+            r.clarabel_solve_ms,
+            r.clarabel_total_ms,
+            r.clarabel_solve_ms / r.embedded_ms,
+            r.min_ratio_solve,
+            r.max_ratio_solve,
+            r.max_rel_obj_diff
+        );
+    }
+    println!("per guidance call (same SOCPs): embedded (1 setup) vs Clarabel adapter (setup each) / Clarabel solve() only; whole cold plan() calls");
+    for r in &rows {
+        println!(
+            "K = {:>3}: SOCPs embedded {:>8.2} ms, Clarabel {:>8.2} ms (ratio {:.2}), solve-only {:>8.2} ms (ratio {:.2}); plan() embedded {:>8.2} ms, Clarabel {:>8.2} ms (ratio {:.2})",
+            r.nodes,
+            r.call_embedded_ms,
+            r.call_clarabel_ms,
+            r.call_clarabel_ms / r.call_embedded_ms,
+            r.call_clarabel_solve_ms,
+            r.call_clarabel_solve_ms / r.call_embedded_ms,
+            r.plan_embedded_ms,
+            r.plan_clarabel_ms,
+            r.plan_clarabel_ms / r.plan_embedded_ms
         );
     }
     Ok(())
