@@ -26,7 +26,15 @@ fn main() {
         10 => problems::powered_descent_qp(seed as usize, a.get(2).copied().unwrap_or(1)),
         k => problems::random_kkt(1000 * k + seed, k as u32).problem,
     };
-    let mut e = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 18 }>::new());
+    let mut e = Box::new(IpmSolver::<{ 1 << 18 }, { 1 << 18 }>::new());
+    if let Some(t) = std::env::var("EMB_TOL")
+        .ok()
+        .and_then(|s| s.parse::<f64>().ok())
+    {
+        e.settings.tol_gap_abs = t;
+        e.settings.tol_gap_rel = t;
+        e.settings.tol_feas = t;
+    }
     let (mut xe, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
     let ie = e.solve(&p.view(), &mut xe, &mut s, &mut z);
     let mut xc = vec![0.0; p.n];

@@ -244,8 +244,7 @@ fn read_cones(
         };
         let dim = parse_usize(l, t.next(), "cone dimension")?;
         no_more(l, t)?;
-        if dim == 0 || (kind == CbfCone::Quad && dim < 2) || (kind == CbfCone::QuadRot && dim < 3)
-        {
+        if dim == 0 || (kind == CbfCone::Quad && dim < 2) || (kind == CbfCone::QuadRot && dim < 3) {
             return Err(l.err(format!("cone {name} of dimension {dim} is invalid")));
         }
         sum = sum.saturating_add(dim);
@@ -603,11 +602,7 @@ pub fn write(p: &ConicProblem<'_>) -> Result<String, String> {
         o,
         "# written by rlv tools socp: s = b - A x in K\nVER\n3\n\nOBJSENSE\nMIN\n\nVAR\n{nv} 1\nF {nv}\n"
     );
-    let _ = writeln!(
-        o,
-        "CON\n{mq} {}",
-        p.cones.len() + usize::from(epi)
-    );
+    let _ = writeln!(o, "CON\n{mq} {}", p.cones.len() + usize::from(epi));
     for c in p.cones {
         let _ = match *c {
             Cone::Zero(d) => writeln!(o, "L= {d}"),
@@ -692,7 +687,10 @@ mod tests {
         assert!(text.contains("QR 3"), "{text}");
         let q = parse(&text).unwrap();
         assert_eq!((q.n, q.m), (p.n, p.m));
-        assert_eq!((&q.colptr, &q.rowval, &q.nzval), (&p.colptr, &p.rowval, &p.nzval));
+        assert_eq!(
+            (&q.colptr, &q.rowval, &q.nzval),
+            (&p.colptr, &p.rowval, &p.nzval)
+        );
         assert_eq!((&q.b, &q.c, &q.cones), (&p.b, &p.c, &p.cones));
         let (pc, pr, pv) = q.p.clone().unwrap();
         assert_eq!((pc, pr), (vec![0, 0, 1], vec![1]));

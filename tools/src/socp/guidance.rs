@@ -24,8 +24,7 @@ pub fn to_owned(p: &ConicProblem<'_>) -> OwnedProblem {
         colptr: p.a.colptr.to_vec(),
         rowval: p.a.rowval.to_vec(),
         nzval: p.a.nzval.to_vec(),
-        p: p
-            .p
+        p: p.p
             .as_ref()
             .map(|q| (q.colptr.to_vec(), q.rowval.to_vec(), q.nzval.to_vec())),
         c: p.c.to_vec(),

@@ -506,8 +506,8 @@ fn dump_guidance(dir: &std::path::Path, nodes: &[usize]) -> Result<()> {
     for &k in nodes {
         let call = guidance::nominal_call(k)?;
         for (i, p) in call.problems.iter().enumerate() {
-            let text = cbf::write(&p.view())
-                .map_err(|e| anyhow::anyhow!("K = {k}, SOCP {i}: {e}"))?;
+            let text =
+                cbf::write(&p.view()).map_err(|e| anyhow::anyhow!("K = {k}, SOCP {i}: {e}"))?;
             let path = dir.join(format!("guidance_k{k}_{i:02}.cbf"));
             std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
         }
@@ -523,7 +523,11 @@ fn dump_guidance(dir: &std::path::Path, nodes: &[usize]) -> Result<()> {
         println!(
             "K = {k}: {} SOCPs (n = {n}, m = {m}), guidance {} after {} SCvx iterations (status code {}), {} IPM iterations (Clarabel) -> {}/guidance_k{k}_*.cbf\n  Clarabel statuses: {}",
             call.problems.len(),
-            if call.report.converged { "converged" } else { "did NOT converge" },
+            if call.report.converged {
+                "converged"
+            } else {
+                "did NOT converge"
+            },
             call.report.iterations,
             call.report.status_code,
             call.report.solver_iterations,
@@ -753,7 +757,9 @@ fn bench_guidance(args: &SocpArgs) -> Result<()> {
             r.max_rel_obj_diff
         );
     }
-    println!("per guidance call (same SOCPs): embedded (1 setup) vs Clarabel adapter (setup each) / Clarabel solve() only; whole cold plan() calls");
+    println!(
+        "per guidance call (same SOCPs): embedded (1 setup) vs Clarabel adapter (setup each) / Clarabel solve() only; whole cold plan() calls"
+    );
     for r in &rows {
         println!(
             "K = {:>3}: SOCPs embedded {:>8.2} ms, Clarabel {:>8.2} ms (ratio {:.2}), solve-only {:>8.2} ms (ratio {:.2}); plan() embedded {:>8.2} ms, Clarabel {:>8.2} ms (ratio {:.2})",

@@ -83,17 +83,22 @@ const REDUCED_TOL_FEAS: f64 = 1e-4;
 const REDUCED_TOL_INFEAS_ABS: f64 = 5e-12;
 const REDUCED_TOL_INFEAS_REL: f64 = 5e-5;
 
-/// Doubles needed by a problem with `n` variables, `m` rows, `ncones` cones, `nnz_kkt` stored
-/// entries in the upper KKT triangle and `nnz_l` entries in `L`.
+/// Doubles needed by a problem with `n` variables, `m` rows, `ncones` cones, `nnz_a` entries
+/// in `A`, `nnz_p` in `P`'s upper triangle, `nnz_kkt` stored entries in the upper KKT
+/// triangle and `nnz_l` entries in `L`.
 pub const fn workspace_f64_len(
     n: usize,
     m: usize,
     ncones: usize,
+    nnz_a: usize,
+    nnz_p: usize,
     nnz_kkt: usize,
     nnz_l: usize,
 ) -> usize {
     let dim = n + m;
-    nnz_kkt + nnz_l + 6 * dim + 6 * n + 11 * m + ncones
+    // The equilibrated copy of the data: D, E, A, P, c, b.
+    let scaled = 2 * n + 2 * m + nnz_a + nnz_p;
+    nnz_kkt + nnz_l + 6 * dim + 6 * n + 11 * m + ncones + scaled
 }
 
 /// 32-bit integers needed (after setup) by a problem with `nnz_a` entries in `A`, `nnz_p` in
@@ -177,11 +182,25 @@ impl Layout {
             n,           // pxi
             n,           // tx
             self.ncones, // eta
+            n,           // dsc
+            m,           // esc
+            self.nnz_a,  // sa
+            self.nnz_p,  // sp
+            n,           // sc
+            m,           // sb
         ]
     }
 
     fn f64_total(&self) -> usize {
-        workspace_f64_len(self.n, self.m, self.ncones, self.nnz_k, self.nnz_l)
+        workspace_f64_len(
+            self.n,
+            self.m,
+            self.ncones,
+            self.nnz_a,
+            self.nnz_p,
+            self.nnz_k,
+            self.nnz_l,
+        )
     }
 
     fn fixed_u32(&self) -> usize {
@@ -197,7 +216,7 @@ impl Layout {
     }
 }
 
-const F_SEGMENTS: usize = 26;
+const F_SEGMENTS: usize = 32;
 
 /// Mutable views of the float workspace.
 struct FWs<'a> {
@@ -227,6 +246,18 @@ struct FWs<'a> {
     pxi: &'a mut [f64],
     tx: &'a mut [f64],
     eta: &'a mut [f64],
+    /// Ruiz column scaling `D` (x = D x̂).
+    dsc: &'a mut [f64],
+    /// Ruiz row scaling `E` (uniform within each second-order cone).
+    esc: &'a mut [f64],
+    /// Scaled `A` values (`E A D`, pattern of `A`).
+    sa: &'a mut [f64],
+    /// Scaled `P` values (`c·D P D`, pattern of `P`).
+    sp: &'a mut [f64],
+    /// Scaled cost `c·D q`.
+    sc: &'a mut [f64],
+    /// Scaled right-hand side `E b`.
+    sb: &'a mut [f64],
 }
 
 fn take<'a, T>(rest: &mut &'a mut [T], len: usize) -> &'a mut [T] {
@@ -271,6 +302,12 @@ impl<'a> FWs<'a> {
             pxi: take(&mut r, l[23]),
             tx: take(&mut r, l[24]),
             eta: take(&mut r, l[25]),
+            dsc: take(&mut r, l[26]),
+            esc: take(&mut r, l[27]),
+            sa: take(&mut r, l[28]),
+            sp: take(&mut r, l[29]),
+            sc: take(&mut r, l[30]),
+            sb: take(&mut r, l[31]),
         }
     }
 }
@@ -519,14 +556,41 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
         let tail = core::mem::take(&mut iw.tail);
         let nl = lay.nnz_l.min(tail.len());
         let li = &mut tail[..nl];
+        let cscale = equilibrate(problem, &lay, &mut fw, &iw);
+        let (dsc, esc) = (core::mem::take(&mut fw.dsc), core::mem::take(&mut fw.esc));
+        let (sa, sp) = (core::mem::take(&mut fw.sa), core::mem::take(&mut fw.sp));
+        let (sc, sb) = (core::mem::take(&mut fw.sc), core::mem::take(&mut fw.sb));
+        let scaled = ConicProblem {
+            p: problem.p.as_ref().map(|q| super::CscMatrix { nzval: &*sp, ..*q }),
+            c: &*sc,
+            a: super::CscMatrix {
+                nzval: &*sa,
+                ..problem.a
+            },
+            b: &*sb,
+            cones: problem.cones,
+        };
         let mut st = State {
             lay,
-            pr: problem,
+            pr: &scaled,
             settings,
             info: Info::default(),
             reg: STATIC_REG,
+            d: &*dsc,
+            e: &*esc,
+            cscale,
+            normb: norm_inf(problem.b),
+            normq: norm_inf(problem.c),
         };
         let out = st.run(&mut fw, &mut iw, li);
+        // Back to the original variables: x = D x̂, s = E⁻¹ ŝ, z = E ẑ / c.
+        for (v, d) in fw.x.iter_mut().zip(dsc.iter()) {
+            *v *= d;
+        }
+        for ((sv, zv), e) in fw.s.iter_mut().zip(fw.z.iter_mut()).zip(esc.iter()) {
+            *sv /= e;
+            *zv *= e / cscale;
+        }
         // Extract the solution.
         let inf = st.info;
         let scale = match out.status {
@@ -843,6 +907,132 @@ fn norm_inf(a: &[f64]) -> f64 {
     a.iter().fold(0.0, |m, v| m.max(v.abs()))
 }
 
+/// `‖a ∘ w‖∞`.
+fn norm_inf_mul(a: &[f64], w: &[f64]) -> f64 {
+    a.iter().zip(w).fold(0.0, |m, (v, s)| m.max((v * s).abs()))
+}
+
+/// `‖a ⊘ w‖∞`.
+fn norm_inf_div(a: &[f64], w: &[f64]) -> f64 {
+    a.iter().zip(w).fold(0.0, |m, (v, s)| m.max((v / s).abs()))
+}
+
+/// Ruiz equilibration bounds and passes (Clarabel's defaults).
+const EQUIL_MIN: f64 = 1e-4;
+const EQUIL_MAX: f64 = 1e4;
+const EQUIL_ITERS: usize = 10;
+
+/// Clarabel's limit on a norm before its inverse square root is taken: tiny norms (empty
+/// rows or columns) are not scaled, large ones are capped.
+fn limit_scaling(x: f64) -> f64 {
+    if !(x >= EQUIL_MIN) {
+        1.0
+    } else if x > EQUIL_MAX {
+        EQUIL_MAX
+    } else {
+        x
+    }
+}
+
+/// Ruiz equilibration of the KKT data, as Clarabel does it: `EQUIL_ITERS` passes of
+/// `D ← D/√‖col‖∞`, `E ← E/√‖row‖∞` over `[P Aᵀ; A 0]` (the row factor averaged within
+/// each second-order cone so that the cone is preserved), cumulative factors kept in
+/// `[EQUIL_MIN, EQUIL_MAX]`, then a cost scaling `c = 1/max(mean ‖P col‖∞, ‖q‖∞)`.
+/// Fills `dsc`, `esc`, `sa`, `sp`, `sc`, `sb`; uses `tx` and `t1` as scratch. Returns `c`.
+fn equilibrate(p: &ConicProblem<'_>, lay: &Layout, fw: &mut FWs<'_>, iw: &IWs<'_>) -> f64 {
+    let (n, m) = (lay.n, lay.m);
+    fw.dsc.fill(1.0);
+    fw.esc.fill(1.0);
+    fw.sa.copy_from_slice(p.a.nzval);
+    if let Some(q) = &p.p {
+        fw.sp.copy_from_slice(q.nzval);
+    }
+    let a = &p.a;
+    for _ in 0..EQUIL_ITERS {
+        let (dw, ew) = (&mut *fw.tx, &mut *fw.t1);
+        dw.fill(0.0);
+        ew.fill(0.0);
+        if let Some(q) = &p.p {
+            for j in 0..n {
+                for k in q.colptr[j]..q.colptr[j + 1] {
+                    let (i, v) = (q.rowval[k], fw.sp[k].abs());
+                    dw[j] = dw[j].max(v);
+                    dw[i] = dw[i].max(v);
+                }
+            }
+        }
+        for j in 0..n {
+            for k in a.colptr[j]..a.colptr[j + 1] {
+                let (i, v) = (a.rowval[k], fw.sa[k].abs());
+                dw[j] = dw[j].max(v);
+                ew[i] = ew[i].max(v);
+            }
+        }
+        for j in 0..n {
+            let f = 1.0 / libm::sqrt(limit_scaling(dw[j]));
+            let dn = (fw.dsc[j] * f).clamp(EQUIL_MIN, EQUIL_MAX);
+            dw[j] = dn / fw.dsc[j];
+        }
+        for i in 0..m {
+            let f = 1.0 / libm::sqrt(limit_scaling(ew[i]));
+            let en = (fw.esc[i] * f).clamp(EQUIL_MIN, EQUIL_MAX);
+            ew[i] = en / fw.esc[i];
+        }
+        for k in 0..lay.ncones {
+            let c = cone_at(iw.cones, k);
+            if c.kind == Kind::Soc && c.dim > 0 {
+                let rows = c.start..c.start + c.dim;
+                let mean = ew[rows.clone()].iter().sum::<f64>() / c.dim as f64;
+                ew[rows].fill(mean);
+            }
+        }
+        if let Some(q) = &p.p {
+            for j in 0..n {
+                for k in q.colptr[j]..q.colptr[j + 1] {
+                    fw.sp[k] *= dw[q.rowval[k]] * dw[j];
+                }
+            }
+        }
+        for j in 0..n {
+            for k in a.colptr[j]..a.colptr[j + 1] {
+                fw.sa[k] *= ew[a.rowval[k]] * dw[j];
+            }
+            fw.dsc[j] *= dw[j];
+        }
+        for i in 0..m {
+            fw.esc[i] *= ew[i];
+        }
+    }
+    for j in 0..n {
+        fw.sc[j] = fw.dsc[j] * p.c[j];
+    }
+    for i in 0..m {
+        fw.sb[i] = fw.esc[i] * p.b[i];
+    }
+    // Cost scaling.
+    let mut pmean = 0.0;
+    if let Some(q) = &p.p {
+        let dw = &mut *fw.tx;
+        dw.fill(0.0);
+        for j in 0..n {
+            for k in q.colptr[j]..q.colptr[j + 1] {
+                let (i, v) = (q.rowval[k], fw.sp[k].abs());
+                dw[j] = dw[j].max(v);
+                dw[i] = dw[i].max(v);
+            }
+        }
+        if n > 0 {
+            pmean = dw.iter().sum::<f64>() / n as f64;
+        }
+    }
+    let ctmp = limit_scaling(pmean.max(norm_inf(fw.sc)));
+    let cscale = 1.0 / ctmp;
+    for v in fw.sp.iter_mut().chain(fw.sc.iter_mut()) {
+        *v *= cscale;
+    }
+    cscale
+}
+
 /// `y += P x` for symmetric `P` given by its upper triangle (`y` must be initialised).
 fn p_mul_add(p: &Option<super::CscMatrix<'_>>, x: &[f64], y: &mut [f64]) {
     if let Some(p) = p {
@@ -918,6 +1108,16 @@ struct State<'p, 'd> {
     info: Info,
     /// Current static regularisation.
     reg: f64,
+    /// Column scaling `D` of the equilibration (`pr` is the scaled problem).
+    d: &'p [f64],
+    /// Row scaling `E`.
+    e: &'p [f64],
+    /// Cost scaling `c`.
+    cscale: f64,
+    /// ‖b‖∞ of the original problem.
+    normb: f64,
+    /// ‖q‖∞ of the original problem.
+    normq: f64,
 }
 
 impl State<'_, '_> {
@@ -1086,7 +1286,7 @@ impl State<'_, '_> {
             fw.rx[i] = 0.0;
         }
         at_mul_add(&pr.a, fw.z, fw.rx);
-        let atz_norm = norm_inf(fw.rx);
+        let atz_norm = norm_inf_div(fw.rx, self.d);
         for i in 0..self.lay.n {
             fw.rx[i] += fw.tx[i] + pr.c[i] * tau;
         }
@@ -1095,25 +1295,30 @@ impl State<'_, '_> {
             fw.rz[i] = fw.s[i];
         }
         a_mul_add(&pr.a, fw.x, fw.rz);
-        let axs_norm = norm_inf(fw.rz);
+        let axs_norm = norm_inf_div(fw.rz, self.e);
         for i in 0..self.lay.m {
             fw.rz[i] -= pr.b[i] * tau;
         }
         let rtau = dot_qx + dot_bz + kappa + xpx / tau;
 
+        // Convergence measures in the original (unscaled) problem: x = D x̂, s = E⁻¹ ŝ,
+        // z = E ẑ / c, residuals rx = D⁻¹ r̂x / c, rz = E⁻¹ r̂z, costs / c.
         let tinv = 1.0 / tau;
-        let (normx, normz, norms) = (norm_inf(fw.x), norm_inf(fw.z), norm_inf(fw.s));
-        let (normb, normq) = (norm_inf(pr.b), norm_inf(pr.c));
+        let (d, e, cinv) = (self.d, self.e, 1.0 / self.cscale);
+        let normx = norm_inf_mul(fw.x, d);
+        let normz = norm_inf_mul(fw.z, e) * cinv;
+        let norms = norm_inf_div(fw.s, e);
+        let (normb, normq) = (self.normb, self.normq);
         let inf = &mut self.info;
-        inf.cost_primal = (0.5 * xpx * tinv + dot_qx) * tinv;
-        inf.cost_dual = (-0.5 * xpx * tinv - dot_bz) * tinv;
-        inf.dot_bz = dot_bz;
-        inf.dot_qx = dot_qx;
-        inf.res_primal_inf = atz_norm / normz.max(1.0);
-        inf.res_dual_inf =
-            (norm_inf(fw.tx) / normx.max(1.0)).max(axs_norm / (normx + norms).max(1.0));
-        inf.abs_res_primal = norm_inf(fw.rz) * tinv;
-        inf.abs_res_dual = norm_inf(fw.rx) * tinv;
+        inf.cost_primal = (0.5 * xpx * tinv + dot_qx) * tinv * cinv;
+        inf.cost_dual = (-0.5 * xpx * tinv - dot_bz) * tinv * cinv;
+        inf.dot_bz = dot_bz * cinv;
+        inf.dot_qx = dot_qx * cinv;
+        inf.res_primal_inf = atz_norm * cinv / normz.max(1.0);
+        inf.res_dual_inf = (norm_inf_div(fw.tx, d) * cinv / normx.max(1.0))
+            .max(axs_norm / (normx + norms).max(1.0));
+        inf.abs_res_primal = norm_inf_div(fw.rz, e) * tinv;
+        inf.abs_res_dual = norm_inf_div(fw.rx, d) * tinv * cinv;
         inf.res_primal = inf.abs_res_primal / (normb + (normx + norms) * tinv).max(1.0);
         inf.res_dual = inf.abs_res_dual / (normq + (normx + normz) * tinv).max(1.0);
         inf.gap_abs = (inf.cost_primal - inf.cost_dual).abs();

@@ -370,7 +370,9 @@ fn layout_matches_const_fn_sizes() {
     let req = solver.requirement();
     assert_eq!(
         req.f64_len,
-        workspace_f64_len(lay.n, lay.m, lay.ncones, lay.nnz_k, lay.nnz_l)
+        workspace_f64_len(
+            lay.n, lay.m, lay.ncones, lay.nnz_a, lay.nnz_p, lay.nnz_k, lay.nnz_l
+        )
     );
     assert_eq!(
         req.u32_len,
