@@ -22,7 +22,7 @@ fn main() {
         }
         7 => problems::unbounded(seed),
         8 => problems::infeasible(seed),
-        9 => problems::powered_descent(seed as usize, 1),
+        9 => problems::powered_descent(seed as usize, a.get(2).copied().unwrap_or(1)),
         10 => problems::powered_descent_qp(seed as usize, a.get(2).copied().unwrap_or(1)),
         k => problems::random_kkt(1000 * k + seed, k as u32).problem,
     };

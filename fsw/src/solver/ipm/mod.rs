@@ -561,7 +561,10 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
         let (sa, sp) = (core::mem::take(&mut fw.sa), core::mem::take(&mut fw.sp));
         let (sc, sb) = (core::mem::take(&mut fw.sc), core::mem::take(&mut fw.sb));
         let scaled = ConicProblem {
-            p: problem.p.as_ref().map(|q| super::CscMatrix { nzval: &*sp, ..*q }),
+            p: problem
+                .p
+                .as_ref()
+                .map(|q| super::CscMatrix { nzval: &*sp, ..*q }),
             c: &*sc,
             a: super::CscMatrix {
                 nzval: &*sa,
@@ -937,7 +940,7 @@ fn limit_scaling(x: f64) -> f64 {
 /// Ruiz equilibration of the KKT data, as Clarabel does it: `EQUIL_ITERS` passes of
 /// `D ← D/√‖col‖∞`, `E ← E/√‖row‖∞` over `[P Aᵀ; A 0]` (the row factor averaged within
 /// each second-order cone so that the cone is preserved), cumulative factors kept in
-/// `[EQUIL_MIN, EQUIL_MAX]`, then a cost scaling `c = 1/max(mean ‖P col‖∞, ‖q‖∞)`.
+/// `[EQUIL_MIN, EQUIL_MAX]`. The cost is not scaled (`c = 1`, see the end of the function).
 /// Fills `dsc`, `esc`, `sa`, `sp`, `sc`, `sb`; uses `tx` and `t1` as scratch. Returns `c`.
 fn equilibrate(p: &ConicProblem<'_>, lay: &Layout, fw: &mut FWs<'_>, iw: &IWs<'_>) -> f64 {
     let (n, m) = (lay.n, lay.m);
@@ -1009,24 +1012,11 @@ fn equilibrate(p: &ConicProblem<'_>, lay: &Layout, fw: &mut FWs<'_>, iw: &IWs<'_
     for i in 0..m {
         fw.sb[i] = fw.esc[i] * p.b[i];
     }
-    // Cost scaling.
-    let mut pmean = 0.0;
-    if let Some(q) = &p.p {
-        let dw = &mut *fw.tx;
-        dw.fill(0.0);
-        for j in 0..n {
-            for k in q.colptr[j]..q.colptr[j + 1] {
-                let (i, v) = (q.rowval[k], fw.sp[k].abs());
-                dw[j] = dw[j].max(v);
-                dw[i] = dw[i].max(v);
-            }
-        }
-        if n > 0 {
-            pmean = dw.iter().sum::<f64>() / n as f64;
-        }
-    }
-    let ctmp = limit_scaling(pmean.max(norm_inf(fw.sc)));
-    let cscale = 1.0 / ctmp;
+    // No cost scaling (Clarabel divides P and q by max(mean ‖P col‖∞, ‖q‖∞)): measured on the
+    // synthetic powered-descent LPs, it made the solve stop at an iterate whose objective
+    // is 1.5e-6 from the optimum. The stopping rules still take a cost scale, so it stays
+    // a parameter.
+    let cscale = 1.0;
     for v in fw.sp.iter_mut().chain(fw.sc.iter_mut()) {
         *v *= cscale;
     }
