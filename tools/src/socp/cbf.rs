@@ -712,8 +712,9 @@ mod tests {
         let bad = SMALL.replace("Q 3", "QR 3");
         let e = parse(&bad).unwrap_err();
         assert!(e.message.contains("QR cone"), "{e}");
-        let bad = SMALL.replace("Q 3", "Q 2\nQ 1");
-        assert_eq!(parse(&bad).unwrap_err().line, 15);
+        let bad = SMALL.replace("3 1\nQ 3", "3 2\nQ 2\nQ 1");
+        let e = parse(&bad).unwrap_err();
+        assert_eq!(e.line, 15, "{e}");
         let bad = SMALL.replace("1 0 1.0", "1 0 abc");
         assert_eq!(parse(&bad).unwrap_err().line, 23);
         let bad = SMALL.replace("3 1\nQ 3", "4 1\nQ 3");
