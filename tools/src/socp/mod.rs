@@ -18,7 +18,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use fsw::solver::{
-    ClarabelSolver, ConicProblem, ConicSolver, IpmSolver, SolveInfo, SolverSettings,
+    ClarabelSolver, ConicProblem, ConicSolver, IpmSolver, SolveInfo, SolveStatus, SolverSettings,
 };
 use serde::Serialize;
 
@@ -583,6 +583,14 @@ pub struct GuidanceBenchRow {
     pub plan_embedded_ms: f64,
     /// A whole cold `plan()` call with the Clarabel adapter, ms (minimum).
     pub plan_clarabel_ms: f64,
+    /// Whether the embedded `plan()` call converged.
+    pub plan_embedded_converged: bool,
+    /// SCvx iterations of the embedded `plan()` call.
+    pub plan_embedded_socps: u16,
+    /// Whether the Clarabel `plan()` call converged.
+    pub plan_clarabel_converged: bool,
+    /// SCvx iterations of the Clarabel `plan()` call.
+    pub plan_clarabel_socps: u16,
 }
 
 /// `tools socp --bench`: embedded versus Clarabel on the SOCPs of one nominal guidance call
@@ -616,6 +624,10 @@ fn bench_guidance(args: &SocpArgs) -> Result<()> {
             call_clarabel_solve_ms: 0.0,
             plan_embedded_ms: f64::NAN,
             plan_clarabel_ms: f64::NAN,
+            plan_embedded_converged: false,
+            plan_embedded_socps: 0,
+            plan_clarabel_converged: false,
+            plan_clarabel_socps: 0,
         };
         let w = 1.0 / nsocp.max(1) as f64;
         for (i, p) in call.problems.iter().enumerate() {
@@ -624,8 +636,14 @@ fn bench_guidance(args: &SocpArgs) -> Result<()> {
             let info = solver
                 .solve(&view, &mut x, &mut s, &mut z)
                 .map_err(|e| anyhow::anyhow!("K = {k}, SOCP {i}: {e}"))?;
-            if !info.status.is_usable() {
-                bail!("K = {k}, SOCP {i}: embedded status {:?}", info.status);
+            let cla_status = call.infos.get(i).and_then(|r| r.ok()).map(|r| r.status);
+            let infeasible = info.status == SolveStatus::PrimalInfeasible
+                && cla_status == Some(SolveStatus::PrimalInfeasible);
+            if !info.status.is_usable() && !infeasible {
+                bail!(
+                    "K = {k}, SOCP {i}: embedded status {:?} (Clarabel {cla_status:?})",
+                    info.status
+                );
             }
             let mut best = f64::INFINITY;
             for _ in 0..reps {
@@ -660,7 +678,9 @@ fn bench_guidance(args: &SocpArgs) -> Result<()> {
             row.call_clarabel_solve_ms += cs_best * 1e3;
             row.min_ratio_solve = row.min_ratio_solve.min(cs_best / best);
             row.max_ratio_solve = row.max_ratio_solve.max(cs_best / best);
-            row.max_rel_obj_diff = row.max_rel_obj_diff.max(rel_diff(info.objective, cobj));
+            if !infeasible {
+                row.max_rel_obj_diff = row.max_rel_obj_diff.max(rel_diff(info.objective, cobj));
+            }
         }
         // The call's SOCPs in sequence: embedded sets up once, the adapter every time.
         let (mut best_e, mut best_c) = (f64::INFINITY, f64::INFINITY);
@@ -694,15 +714,13 @@ fn bench_guidance(args: &SocpArgs) -> Result<()> {
         for _ in 0..reps.clamp(1, 3) {
             let (r, t, back) = guidance::timed_call(k, emb)?;
             emb = back;
-            if !r.converged {
-                bail!("K = {k}: the guidance call with the embedded solver did not converge");
-            }
+            row.plan_embedded_converged = r.converged;
+            row.plan_embedded_socps = r.iterations;
             pe = pe.min(t);
             let (r, t, _) =
                 guidance::timed_call(k, Box::new(ClarabelSolver::new(SolverSettings::default())))?;
-            if !r.converged {
-                bail!("K = {k}: the guidance call with Clarabel did not converge");
-            }
+            row.plan_clarabel_converged = r.converged;
+            row.plan_clarabel_socps = r.iterations;
             pc = pc.min(t);
         }
         row.plan_embedded_ms = pe * 1e3;
@@ -762,7 +780,7 @@ fn bench_guidance(args: &SocpArgs) -> Result<()> {
     );
     for r in &rows {
         println!(
-            "K = {:>3}: SOCPs embedded {:>8.2} ms, Clarabel {:>8.2} ms (ratio {:.2}), solve-only {:>8.2} ms (ratio {:.2}); plan() embedded {:>8.2} ms, Clarabel {:>8.2} ms (ratio {:.2})",
+            "K = {:>3}: SOCPs embedded {:>8.2} ms, Clarabel {:>8.2} ms (ratio {:.2}), solve-only {:>8.2} ms (ratio {:.2}); plan() embedded {:>8.2} ms ({} SCvx it., {}), Clarabel {:>8.2} ms ({} SCvx it., {}) (ratio {:.2})",
             r.nodes,
             r.call_embedded_ms,
             r.call_clarabel_ms,
@@ -770,7 +788,11 @@ fn bench_guidance(args: &SocpArgs) -> Result<()> {
             r.call_clarabel_solve_ms,
             r.call_clarabel_solve_ms / r.call_embedded_ms,
             r.plan_embedded_ms,
+            r.plan_embedded_socps,
+            if r.plan_embedded_converged { "converged" } else { "not converged" },
             r.plan_clarabel_ms,
+            r.plan_clarabel_socps,
+            if r.plan_clarabel_converged { "converged" } else { "not converged" },
             r.plan_clarabel_ms / r.plan_embedded_ms
         );
     }
