@@ -69,7 +69,7 @@ const DYN_REG_DELTA: f64 = 2e-7;
 /// Iterative refinement: relative and absolute stopping tolerance, iteration cap, ratio.
 const IR_RELTOL: f64 = 1e-13;
 const IR_ABSTOL: f64 = 1e-12;
-const IR_MAX_ITER: usize = 10;
+const IR_MAX_ITER: usize = 1;
 const IR_STOP_RATIO: f64 = 5.0;
 /// Fraction of the step to the boundary taken by the combined step.
 const MAX_STEP_FRACTION: f64 = 0.99;
