@@ -96,8 +96,10 @@ pub const fn workspace_f64_len(
     nnz_l: usize,
 ) -> usize {
     let dim = n + m;
-    // The equilibrated copy of the data: D, E, A, P, c, b.
-    let scaled = 2 * n + 2 * m + nnz_a + nnz_p;
+    // The equilibrated copy of the data: D, E, P, c, b.
+    // (A is scaled on the fly: `nnz_a` stays in the signature for the family's sake.)
+    let _ = nnz_a;
+    let scaled = 2 * n + 2 * m + nnz_p;
     nnz_kkt + nnz_l + 6 * dim + 6 * n + 11 * m + ncones + scaled
 }
 
@@ -184,7 +186,6 @@ impl Layout {
             self.ncones, // eta
             n,           // dsc
             m,           // esc
-            self.nnz_a,  // sa
             self.nnz_p,  // sp
             n,           // sc
             m,           // sb
@@ -216,7 +217,7 @@ impl Layout {
     }
 }
 
-const F_SEGMENTS: usize = 32;
+const F_SEGMENTS: usize = 31;
 
 /// Mutable views of the float workspace.
 struct FWs<'a> {
@@ -250,8 +251,6 @@ struct FWs<'a> {
     dsc: &'a mut [f64],
     /// Ruiz row scaling `E` (uniform within each second-order cone).
     esc: &'a mut [f64],
-    /// Scaled `A` values (`E A D`, pattern of `A`).
-    sa: &'a mut [f64],
     /// Scaled `P` values (`c·D P D`, pattern of `P`).
     sp: &'a mut [f64],
     /// Scaled cost `c·D q`.
@@ -304,10 +303,9 @@ impl<'a> FWs<'a> {
             eta: take(&mut r, l[25]),
             dsc: take(&mut r, l[26]),
             esc: take(&mut r, l[27]),
-            sa: take(&mut r, l[28]),
-            sp: take(&mut r, l[29]),
-            sc: take(&mut r, l[30]),
-            sb: take(&mut r, l[31]),
+            sp: take(&mut r, l[28]),
+            sc: take(&mut r, l[29]),
+            sb: take(&mut r, l[30]),
         }
     }
 }
@@ -558,7 +556,7 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
         let li = &mut tail[..nl];
         let cscale = equilibrate(problem, &lay, &mut fw, &iw);
         let (dsc, esc) = (core::mem::take(&mut fw.dsc), core::mem::take(&mut fw.esc));
-        let (sa, sp) = (core::mem::take(&mut fw.sa), core::mem::take(&mut fw.sp));
+        let sp = core::mem::take(&mut fw.sp);
         let (sc, sb) = (core::mem::take(&mut fw.sc), core::mem::take(&mut fw.sb));
         let scaled = ConicProblem {
             p: problem
@@ -566,10 +564,8 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
                 .as_ref()
                 .map(|q| super::CscMatrix { nzval: &*sp, ..*q }),
             c: &*sc,
-            a: super::CscMatrix {
-                nzval: &*sa,
-                ..problem.a
-            },
+            // A keeps its original values; `E A D` is formed on the fly (see `State::d`).
+            a: problem.a,
             b: &*sb,
             cones: problem.cones,
         };
@@ -941,12 +937,11 @@ fn limit_scaling(x: f64) -> f64 {
 /// `D ← D/√‖col‖∞`, `E ← E/√‖row‖∞` over `[P Aᵀ; A 0]` (the row factor averaged within
 /// each second-order cone so that the cone is preserved), cumulative factors kept in
 /// `[EQUIL_MIN, EQUIL_MAX]`. The cost is not scaled (`c = 1`, see the end of the function).
-/// Fills `dsc`, `esc`, `sa`, `sp`, `sc`, `sb`; uses `tx` and `t1` as scratch. Returns `c`.
+/// Fills `dsc`, `esc`, `sp`, `sc`, `sb`; uses `tx` and `t1` as scratch. Returns `c`.
 fn equilibrate(p: &ConicProblem<'_>, lay: &Layout, fw: &mut FWs<'_>, iw: &IWs<'_>) -> f64 {
     let (n, m) = (lay.n, lay.m);
     fw.dsc.fill(1.0);
     fw.esc.fill(1.0);
-    fw.sa.copy_from_slice(p.a.nzval);
     if let Some(q) = &p.p {
         fw.sp.copy_from_slice(q.nzval);
     }
@@ -966,7 +961,8 @@ fn equilibrate(p: &ConicProblem<'_>, lay: &Layout, fw: &mut FWs<'_>, iw: &IWs<'_
         }
         for j in 0..n {
             for k in a.colptr[j]..a.colptr[j + 1] {
-                let (i, v) = (a.rowval[k], fw.sa[k].abs());
+                let i = a.rowval[k];
+                let v = (a.nzval[k] * fw.esc[i] * fw.dsc[j]).abs();
                 dw[j] = dw[j].max(v);
                 ew[i] = ew[i].max(v);
             }
@@ -997,9 +993,6 @@ fn equilibrate(p: &ConicProblem<'_>, lay: &Layout, fw: &mut FWs<'_>, iw: &IWs<'_
             }
         }
         for j in 0..n {
-            for k in a.colptr[j]..a.colptr[j + 1] {
-                fw.sa[k] *= ew[a.rowval[k]] * dw[j];
-            }
             fw.dsc[j] *= dw[j];
         }
         for i in 0..m {
@@ -1052,24 +1045,26 @@ fn p_quad(p: &super::CscMatrix<'_>, v: &[f64]) -> f64 {
     acc
 }
 
-/// `y += A x`.
-fn a_mul_add(a: &super::CscMatrix<'_>, x: &[f64], y: &mut [f64]) {
+/// `y += Â x` with `Â = E A D` (the equilibrated `A`, formed on the fly).
+fn a_mul_add(a: &super::CscMatrix<'_>, d: &[f64], e: &[f64], x: &[f64], y: &mut [f64]) {
     for j in 0..a.n {
-        let xj = x[j];
+        let xj = x[j] * d[j];
         for k in a.colptr[j]..a.colptr[j + 1] {
-            y[a.rowval[k]] += a.nzval[k] * xj;
+            let i = a.rowval[k];
+            y[i] += e[i] * a.nzval[k] * xj;
         }
     }
 }
 
-/// `y += Aᵀ z`.
-fn at_mul_add(a: &super::CscMatrix<'_>, z: &[f64], y: &mut [f64]) {
+/// `y += Âᵀ z` with `Â = E A D`.
+fn at_mul_add(a: &super::CscMatrix<'_>, d: &[f64], e: &[f64], z: &[f64], y: &mut [f64]) {
     for j in 0..a.n {
         let mut acc = 0.0;
         for k in a.colptr[j]..a.colptr[j + 1] {
-            acc += a.nzval[k] * z[a.rowval[k]];
+            let i = a.rowval[k];
+            acc += a.nzval[k] * e[i] * z[i];
         }
-        y[j] += acc;
+        y[j] += d[j] * acc;
     }
 }
 
@@ -1127,8 +1122,11 @@ impl State<'_, '_> {
         for j in 0..self.lay.n {
             fw.kx[iw.map_xdiag[j] as usize] += self.reg;
         }
-        for (k, &v) in self.pr.a.nzval.iter().enumerate() {
-            fw.kx[iw.map_a[k] as usize] = v;
+        let a = &self.pr.a;
+        for j in 0..a.n {
+            for k in a.colptr[j]..a.colptr[j + 1] {
+                fw.kx[iw.map_a[k] as usize] = self.e[a.rowval[k]] * a.nzval[k] * self.d[j];
+            }
         }
     }
 
@@ -1275,7 +1273,7 @@ impl State<'_, '_> {
         for i in 0..self.lay.n {
             fw.rx[i] = 0.0;
         }
-        at_mul_add(&pr.a, fw.z, fw.rx);
+        at_mul_add(&pr.a, self.d, self.e, fw.z, fw.rx);
         let atz_norm = norm_inf_div(fw.rx, self.d);
         for i in 0..self.lay.n {
             fw.rx[i] += fw.tx[i] + pr.c[i] * tau;
@@ -1284,7 +1282,7 @@ impl State<'_, '_> {
         for i in 0..self.lay.m {
             fw.rz[i] = fw.s[i];
         }
-        a_mul_add(&pr.a, fw.x, fw.rz);
+        a_mul_add(&pr.a, self.d, self.e, fw.x, fw.rz);
         let axs_norm = norm_inf_div(fw.rz, self.e);
         for i in 0..self.lay.m {
             fw.rz[i] -= pr.b[i] * tau;
