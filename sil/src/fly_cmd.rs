@@ -19,10 +19,12 @@ pub enum SolverChoice {
     Embedded,
 }
 
-/// Workspace of the embedded solver in SIL: doubles.
-pub const EMBEDDED_F: usize = 1 << 17;
-/// Workspace of the embedded solver in SIL: 32-bit integers.
-pub const EMBEDDED_I: usize = 1 << 18;
+/// Workspace of the embedded solver in SIL: doubles. The K = 50 guidance SOCP needs 113 299
+/// (`tools socp --bench`, `requirement()`); this is that plus 10 %. K = 30 needs 67 559.
+pub const EMBEDDED_F: usize = 125_000;
+/// Workspace of the embedded solver in SIL: 32-bit integers. K = 50 guidance needs 145 193 at
+/// the setup's peak (97 181 after it); this is that plus 10 %. K = 30 needs 86 593.
+pub const EMBEDDED_I: usize = 160_000;
 /// The embedded solver as the flight software holds it in SIL.
 pub type EmbeddedSolver = IpmSolver<EMBEDDED_F, EMBEDDED_I>;
 

@@ -541,8 +541,8 @@ fn take_quadratic_epigraph(
         return Err(refuse("the epigraph variable's cost is not 1"));
     }
     let mut diag = vec![0.0; t];
-    for r in 0..d {
-        match (r, row_var[r]) {
+    for (r, rv) in row_var.iter().enumerate() {
+        match (r, *rv) {
             (0, Some(_)) | (1, None) => {}
             (r, Some((j, a))) if r >= 2 && diag[j] == 0.0 && a != 0.0 => diag[j] = a * a,
             _ => return Err(refuse("a row is not one distinct variable")),
