@@ -789,10 +789,18 @@ fn bench_guidance(args: &SocpArgs) -> Result<()> {
             r.call_clarabel_solve_ms / r.call_embedded_ms,
             r.plan_embedded_ms,
             r.plan_embedded_socps,
-            if r.plan_embedded_converged { "converged" } else { "not converged" },
+            if r.plan_embedded_converged {
+                "converged"
+            } else {
+                "not converged"
+            },
             r.plan_clarabel_ms,
             r.plan_clarabel_socps,
-            if r.plan_clarabel_converged { "converged" } else { "not converged" },
+            if r.plan_clarabel_converged {
+                "converged"
+            } else {
+                "not converged"
+            },
             r.plan_clarabel_ms / r.plan_embedded_ms
         );
     }
