@@ -19,6 +19,8 @@
 //!   counts as unique when both widths shrink at least fivefold.
 //! - SOCPs Clarabel finds primal infeasible (SCvx subproblems with a trust region too small
 //!   for the current iterate) must be primal infeasible for the embedded solver too.
+//! - Each SOCP written as CBF (as `tools socp --dump-guidance` does) reads back as the same
+//!   problem (`P` to 1e-15 relative, from its `QR` epigraph).
 //! - The test prints how many SOCPs were compared and fails if none of a call's were.
 #![allow(clippy::unwrap_used)]
 
@@ -134,6 +136,27 @@ fn check_call(nodes: usize) {
     let mut rng = ChaCha8Rng::seed_from_u64(nodes as u64);
     let mut compared = 0usize;
     for (i, p) in call.problems.iter().enumerate() {
+        // What `tools socp --dump-guidance` writes reads back as the same problem.
+        let back = tools::socp::cbf::parse(&tools::socp::cbf::write(&p.view()).unwrap()).unwrap();
+        assert_eq!(
+            (
+                &back.colptr,
+                &back.rowval,
+                &back.nzval,
+                &back.b,
+                &back.c,
+                &back.cones
+            ),
+            (&p.colptr, &p.rowval, &p.nzval, &p.b, &p.c, &p.cones),
+            "K = {nodes}, SOCP {i}: CBF round trip"
+        );
+        let ((pc, pr, pv), (qc, qr, qv)) = (back.p.clone().unwrap(), p.p.clone().unwrap());
+        assert_eq!((pc, pr), (qc, qr), "K = {nodes}, SOCP {i}: P pattern");
+        assert!(
+            pv.iter()
+                .zip(&qv)
+                .all(|(a, b)| (a - b).abs() <= 1e-15 * b.abs())
+        );
         let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
         let e = solver.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
         let (cs, cobj, cx) = clarabel(p, 1e-8);
