@@ -1,5 +1,6 @@
 //! `tools socp` end to end: write a CBF file, solve it with both backends through the binary,
-//! and check the JSON; malformed CBF exits with an error naming the file and line.
+//! and check the JSON; malformed CBF exits with an error naming the file and line;
+//! `--dump-guidance` writes the guidance SOCPs as CBF files that the binary solves again.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::process::Command;
@@ -64,4 +65,46 @@ fn malformed_cbf_reports_line() {
         "{err}"
     );
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn dump_guidance_writes_readable_cbf_files() {
+    let dir = std::env::temp_dir().join(format!("rlv_socp_dump_{}", std::process::id()));
+    let out = tools()
+        .args(["socp", "--nodes", "30", "--dump-guidance"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.to_string_lossy().contains("guidance_k30_"))
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "no CBF written");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains(&format!("K = 30: {} SOCPs", files.len())),
+        "{text}"
+    );
+    // The first SOCP of a call is solved by both backends through the binary.
+    let out = tools()
+        .args(["socp", "--solver", "both", "--json", "--cbf"])
+        .arg(&files[0])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["runs"][0]["status"], "Solved");
+    assert!(v["relative_objective_difference"].as_f64().unwrap() < 1e-6);
+    let _ = std::fs::remove_dir_all(&dir);
 }
