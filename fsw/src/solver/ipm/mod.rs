@@ -11,8 +11,10 @@
 //!   (`ipm/ldl.rs`) with a minimum-degree ordering (`ipm/order.rs`); ordering, elimination tree and the
 //!   pattern of `L` are computed once per sparsity pattern (the first solve, or whenever the
 //!   pattern changes) and reused for every iteration and every later solve;
-//! - static regularisation (ε = 1e-8), dynamic regularisation of tiny pivots and iterative
-//!   refinement against the unregularised matrix;
+//! - Ruiz equilibration of `P`, `A`, `c`, `b` (Clarabel's, without its cost scaling); the
+//!   stopping quantities are measured in the original problem;
+//! - static regularisation (ε = 1e-8), dynamic regularisation of tiny pivots and one step of
+//!   iterative refinement against the unregularised matrix;
 //! - Clarabel's stopping rules (relative feasibility, absolute or relative gap, κ/τ ratio,
 //!   infeasibility certificates, "almost" tolerances on early exit).
 //!
