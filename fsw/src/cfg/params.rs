@@ -227,7 +227,7 @@ pub const PARAMS: &[Param] = &[
     p(CRC_BURST_ERRORS, "limits.crc_burst_errors", "-", 1, 1.0, 10_000.0, Kind::Integer, 3.0),
     p(TOUCHDOWN_ALT_M, "limits.touchdown_alt_m", "m", 1, 0.0, 100.0, Kind::Real, 0.5),
     p(TOUCHDOWN_SPEED_MPS, "limits.touchdown_speed_mps", "m/s", 1, 0.1, 100.0, Kind::Real, 10.0),
-    p(TERMINAL_ALT_M, "limits.terminal_alt_m", "m", 1, 1.0, 1.0e5, Kind::Real, 200.0),
+    p(TERMINAL_ALT_M, "limits.terminal_alt_m", "m", 1, 1.0, 1.0e5, Kind::Real, 500.0),
     p(GUIDANCE_FAILURE_LIMIT, "limits.guidance_failure_limit", "-", 1, 1.0, 1000.0, Kind::Integer, 3.0),
     p(SENSOR_INVALID_LIMIT, "limits.sensor_invalid_limit", "-", 1, 1.0, 1000.0, Kind::Integer, 5.0),
     p(CONTROL_RATE_HZ, "rates.control_hz", "Hz", 1, 50.0, 100.0, Kind::Real, 50.0),
