@@ -235,6 +235,9 @@ impl PlantConfig {
         c.positive("engine.gimbal_rate_dps", e.gimbal_rate_dps);
         c.positive("engine.gimbal_lag_s", e.gimbal_lag_s);
         c.range("engine.pivot_x_m", e.pivot_x_m, -m.length_m, m.length_m);
+        c.range("engine.thrust_bias_rel", e.thrust_bias_rel, -0.5, 0.5);
+        c.range("engine.misalign_y_deg", e.misalign_y_deg, -5.0, 5.0);
+        c.range("engine.misalign_z_deg", e.misalign_z_deg, -5.0, 5.0);
 
         let a = &self.aero;
         c.non_negative("aero.cd", a.cd);

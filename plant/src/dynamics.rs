@@ -205,7 +205,9 @@ impl Model {
 
         let burning = u.burning;
         let thrust = if burning { s.thrust_n } else { 0.0 };
-        let f_t_b = Engine::force_b(thrust, s.gimbal_y_rad, s.gimbal_z_rad);
+        let f_t_b = self
+            .engine
+            .delivered_force_b(thrust, s.gimbal_y_rad, s.gimbal_z_rad);
         let m_t_b = self.engine.moment_b(&f_t_b, mp.xcg_m);
         let mdot = self.engine.mass_rate(burning, thrust, atm.pressure_pa);
 

@@ -9,11 +9,22 @@
 //!   `[thrust_min, thrust_max]`, then `T_dot = clamp((T_cmd - T) / tau_T, -rate, +rate)`.
 //!   At ignition `T` starts at `thrust_min`; at shutdown it drops to zero at once.
 //!
-//! `T` is the delivered thrust, so Eq. (1) gives the mass flow
-//! `m_dot = -(T + A_nozzle p_amb) / (Isp g0)` while the engine burns (the second term is the
-//! back-pressure loss), and zero when it is off or out of propellant.
-//! Thrust in body axes: `F = T [cos b_y cos b_z, cos b_y sin b_z, -sin b_y]`, moment about the
-//! CG `M = (x_PVP - x_CG) e_x x F` (Eq. 4).
+//! `T` is the thrust the throttle delivers on a nominal engine. A real engine's off-nominal
+//! behaviour is two fixed errors, both zero by default (Monte-Carlo dispersions):
+//! - **thrust bias** `b` (`thrust_bias_rel`): the engine delivers `(1 + b) T`, at the nominal
+//!   `Isp` (so the propellant flow scales with it);
+//! - **thrust-line misalignment** `(e_y, e_z)` (`misalign_y_deg`, `misalign_z_deg`): the thrust
+//!   line through the pivot is rotated by `e_y` about body y and `e_z` about body z from where
+//!   the gimbal angles put it, i.e. the thrust direction is the Eq. (4) direction of
+//!   `(b_y + e_y, b_z + e_z)`. It is a mechanical offset, so the gimbal limit does not clamp it.
+//!
+//! Eq. (1) gives the mass flow `m_dot = -((1 + b) T + A_nozzle p_amb) / (Isp g0)` while the
+//! engine burns (the second term is the back-pressure loss), and zero when it is off or out of
+//! propellant. Thrust in body axes (Eq. 4, with the errors):
+//! `F = (1 + b) T [cos a_y cos a_z, cos a_y sin a_z, -sin a_y]`, `a = b + e`, and its moment
+//! about the CG `M = (x_PVP - x_CG) e_x x F`: the force acts at the pivot, so a misalignment
+//! with zero gimbal angles gives the side force `(1 + b) T (-sin e_y)` along z and
+//! `(1 + b) T cos e_y sin e_z` along y, and the torque `arm x` that force.
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -46,6 +57,15 @@ pub struct EngineConfig {
     pub gimbal_lag_s: f64,
     /// TVC pivot position from the base, m. Default 0.96 (paper Tab. 5).
     pub pivot_x_m: f64,
+    /// Thrust bias: the engine delivers `(1 + thrust_bias_rel)` times the thrust its throttle
+    /// is set to (at the nominal Isp). Must be within -0.5..=0.5. Default 0.
+    pub thrust_bias_rel: f64,
+    /// Thrust-line misalignment about body y (added to the gimbal angle `beta_T,y` in the
+    /// thrust direction, not clamped), deg. Must be within +-5. Default 0.
+    pub misalign_y_deg: f64,
+    /// Thrust-line misalignment about body z (added to `beta_T,z`), deg. Must be within +-5.
+    /// Default 0.
+    pub misalign_z_deg: f64,
 }
 
 // 3.1416 m^2 is the paper's nozzle exit area (Tab. 5), not an approximation of pi.
@@ -65,6 +85,9 @@ impl Default for EngineConfig {
             gimbal_rate_dps: 20.0,
             gimbal_lag_s: 0.05,
             pivot_x_m: 0.96,
+            thrust_bias_rel: 0.0,
+            misalign_y_deg: 0.0,
+            misalign_z_deg: 0.0,
         }
     }
 }
@@ -109,6 +132,12 @@ pub struct Engine {
     pub throttle_bandwidth_hz: f64,
     /// `1 / gimbal_lag_s`, 1/s.
     pub gimbal_bandwidth_hz: f64,
+    /// `1 + thrust_bias_rel`: delivered over throttle-set thrust.
+    pub thrust_scale: f64,
+    /// Thrust-line misalignment about body y, rad.
+    pub misalign_y_rad: f64,
+    /// Thrust-line misalignment about body z, rad.
+    pub misalign_z_rad: f64,
 }
 
 impl Engine {
@@ -131,6 +160,9 @@ impl Engine {
             pivot_x_m: c.pivot_x_m,
             throttle_bandwidth_hz: 1.0 / c.throttle_lag_s,
             gimbal_bandwidth_hz: 1.0 / c.gimbal_lag_s,
+            thrust_scale: 1.0 + c.thrust_bias_rel,
+            misalign_y_rad: c.misalign_y_deg.to_radians(),
+            misalign_z_rad: c.misalign_z_deg.to_radians(),
         }
     }
 
@@ -164,16 +196,33 @@ impl Engine {
             .clamp(-self.gimbal_rate_rps, self.gimbal_rate_rps)
     }
 
-    /// Mass flow (negative while burning), kg/s.
+    /// Mass flow (negative while burning) for the throttle-set thrust `thrust_n`, kg/s: the
+    /// delivered thrust `(1 + bias) thrust_n` at the nominal Isp, plus the back-pressure term.
     pub fn mass_rate(&self, burning: bool, thrust_n: f64, p_amb_pa: f64) -> f64 {
         if burning {
-            -(thrust_n + self.back_pressure_area_m2 * p_amb_pa) / self.exhaust_velocity_mps
+            -(self.thrust_scale * thrust_n + self.back_pressure_area_m2 * p_amb_pa)
+                / self.exhaust_velocity_mps
         } else {
             0.0
         }
     }
 
-    /// Thrust force in body axes (Eq. 4), N.
+    /// Delivered thrust force in body axes for the throttle-set thrust `thrust_n` and the
+    /// gimbal angles: Eq. (4) with the thrust bias and the thrust-line misalignment, N.
+    pub fn delivered_force_b(
+        &self,
+        thrust_n: f64,
+        gimbal_y_rad: f64,
+        gimbal_z_rad: f64,
+    ) -> Vector3<f64> {
+        Self::force_b(
+            self.thrust_scale * thrust_n,
+            gimbal_y_rad + self.misalign_y_rad,
+            gimbal_z_rad + self.misalign_z_rad,
+        )
+    }
+
+    /// Thrust force in body axes of an ideal engine (Eq. 4), N.
     pub fn force_b(thrust_n: f64, gimbal_y_rad: f64, gimbal_z_rad: f64) -> Vector3<f64> {
         let (sy, cy) = small_sin_cos(gimbal_y_rad);
         let (sz, cz) = small_sin_cos(gimbal_z_rad);
@@ -248,5 +297,124 @@ mod tests {
         }
         assert_eq!(small_sin_cos(2.0), 2f64.sin_cos());
         assert!(small_sin_cos(f64::NAN).0.is_nan());
+    }
+
+    fn engine(bias: f64, ey_deg: f64, ez_deg: f64) -> Engine {
+        Engine::new(&EngineConfig {
+            thrust_bias_rel: bias,
+            misalign_y_deg: ey_deg,
+            misalign_z_deg: ez_deg,
+            ..EngineConfig::default()
+        })
+    }
+
+    #[test]
+    fn thrust_bias_scales_force_and_mass_flow_exactly() {
+        let ideal = engine(0.0, 0.0, 0.0);
+        for bias in [-0.02, 0.013, 0.02] {
+            let e = engine(bias, 0.0, 0.0);
+            for t in [30_000.0, 61_234.5, 100_000.0] {
+                let f = e.delivered_force_b(t, 0.0, 0.0);
+                assert_eq!(f, Vector3::new((1.0 + bias) * t, 0.0, 0.0));
+                // With gimbal angles the direction is unchanged, only the magnitude scales.
+                let f = e.delivered_force_b(t, 0.03, -0.05);
+                let f0 = ideal.delivered_force_b(t, 0.03, -0.05);
+                assert!(
+                    (f - (1.0 + bias) * f0).norm() <= 1e-15 * f.norm(),
+                    "{f} {f0}"
+                );
+                // Mass flow at the nominal Isp: the delivered thrust plus back pressure.
+                let p = 12_000.0;
+                let mdot = e.mass_rate(true, t, p);
+                let expect = -((1.0 + bias) * t + 3.1416 * p) / (282.0 * 9.81);
+                assert!(
+                    (mdot - expect).abs() <= 1e-15 * expect.abs(),
+                    "{mdot} {expect}"
+                );
+                assert_eq!(e.mass_rate(false, t, p), 0.0);
+            }
+        }
+        assert_eq!(ideal.delivered_force_b(50_000.0, 0.0, 0.0)[0], 50_000.0);
+    }
+
+    #[test]
+    fn misalignment_gives_the_analytic_side_force_and_torque() {
+        let (ey_deg, ez_deg) = (0.25_f64, -0.2_f64);
+        let e = engine(0.0, ey_deg, ez_deg);
+        let (ey, ez) = (ey_deg.to_radians(), ez_deg.to_radians());
+        let t = 80_000.0;
+        let xcg = 5.1;
+        let arm = 0.96 - xcg;
+        // Gimbal at zero: the thrust line is the misalignment alone.
+        let f = e.delivered_force_b(t, 0.0, 0.0);
+        let expect_f = Vector3::new(
+            t * ey.cos() * ez.cos(),
+            t * ey.cos() * ez.sin(),
+            -t * ey.sin(),
+        );
+        assert!((f - expect_f).norm() <= 1e-9, "{f} vs {expect_f}");
+        // Side forces: -T sin(e_y) along z (~349 N for 0.25 deg at 80 kN), T cos e_y sin e_z
+        // along y.
+        assert!((f[2] + 349.065).abs() < 1e-2, "{}", f[2]);
+        let m = e.moment_b(&f, xcg);
+        // M = arm e_x x F = (0, -arm F_z, arm F_y), about the CG.
+        let expect_m = Vector3::new(0.0, arm * t * ey.sin(), arm * t * ey.cos() * ez.sin());
+        assert!((m - expect_m).norm() <= 1e-8, "{m} vs {expect_m}");
+        assert!(m[1] < 0.0 && m[2] > 0.0, "{m}");
+        // The gimbal angles add to the misalignment, and the limit does not clamp it.
+        let lim = e.clamp_gimbal(1.0);
+        let f = e.delivered_force_b(t, lim, 0.0);
+        assert!((f[2] + t * (lim + ey).sin()).abs() < 1e-9, "{f}");
+        // A zero misalignment leaves the ideal Eq. (4) force.
+        let ideal = engine(0.0, 0.0, 0.0);
+        assert_eq!(
+            ideal.delivered_force_b(t, 0.02, 0.01),
+            Engine::force_b(t, 0.02, 0.01)
+        );
+    }
+
+    #[test]
+    fn the_plant_applies_bias_and_misalignment() {
+        use crate::{Plant, PlantConfig};
+        let cfg = |bias: f64, ey: f64, ez: f64| {
+            let mut c = PlantConfig::default();
+            c.initial.engine_on = true;
+            c.initial.thrust_n = 60_000.0;
+            c.engine.thrust_bias_rel = bias;
+            c.engine.misalign_y_deg = ey;
+            c.engine.misalign_z_deg = ez;
+            c
+        };
+        let ideal = Plant::new(cfg(0.0, 0.0, 0.0), 1).unwrap().diagnostics();
+        let biased = Plant::new(cfg(0.02, 0.0, 0.0), 1).unwrap().diagnostics();
+        assert!((biased.thrust_b_n[0] - 1.02 * ideal.thrust_b_n[0]).abs() <= 1e-9);
+        assert_eq!(ideal.thrust_b_n[0], 60_000.0);
+        let p = ideal.atmosphere.pressure_pa;
+        let ratio = biased.mass_flow_kgps / ideal.mass_flow_kgps;
+        let expect = (1.02 * 60_000.0 + 3.1416 * p) / (60_000.0 + 3.1416 * p);
+        assert!((ratio - expect).abs() < 1e-12, "{ratio} {expect}");
+        let mis = Plant::new(cfg(0.0, 0.25, 0.25), 1).unwrap().diagnostics();
+        let (ey, ez) = (0.25_f64.to_radians(), 0.25_f64.to_radians());
+        let arm = 0.96 - mis.xcg_m;
+        let t = 60_000.0;
+        assert!((mis.thrust_b_n[1] - t * ey.cos() * ez.sin()).abs() < 1e-9);
+        assert!((mis.thrust_b_n[2] + t * ey.sin()).abs() < 1e-9);
+        assert!((mis.thrust_moment_b_nm[1] - arm * t * ey.sin()).abs() < 1e-8);
+        assert!((mis.thrust_moment_b_nm[2] - arm * t * ey.cos() * ez.sin()).abs() < 1e-8);
+        assert_eq!(ideal.thrust_moment_b_nm, [0.0; 3]);
+    }
+
+    #[test]
+    fn out_of_range_engine_errors_are_refused_by_name() {
+        let mut c = crate::PlantConfig::default();
+        c.engine.thrust_bias_rel = 0.7;
+        let e = c.validate().unwrap_err();
+        assert_eq!(e.field, "engine.thrust_bias_rel", "{e}");
+        let mut c = crate::PlantConfig::default();
+        c.engine.misalign_z_deg = f64::NAN;
+        assert_eq!(c.validate().unwrap_err().field, "engine.misalign_z_deg");
+        let mut c = crate::PlantConfig::default();
+        c.engine.misalign_y_deg = -6.0;
+        assert_eq!(c.validate().unwrap_err().field, "engine.misalign_y_deg");
     }
 }
