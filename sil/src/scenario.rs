@@ -54,6 +54,9 @@ pub struct Scenario {
     pub fsw: FswSettings,
     /// Landing success envelope (`[criteria]`).
     pub criteria: crate::flight::SuccessCriteria,
+    /// Monte-Carlo dispersion ranges (`[dispersions]`), used when this scenario is the base of
+    /// `sil mc --scenario FILE`; ignored by `sil fly`. See `docs/montecarlo.md`.
+    pub dispersions: crate::mc::disperse::DispersionConfig,
 }
 
 /// `[link]`: the uplink and downlink models.
@@ -222,6 +225,7 @@ impl Default for Scenario {
             link: LinkPair::default(),
             fsw: FswSettings::default(),
             criteria: crate::flight::SuccessCriteria::default(),
+            dispersions: crate::mc::disperse::DispersionConfig::default(),
         }
     }
 }
@@ -509,6 +513,9 @@ impl Scenario {
         settings
             .validate()
             .map_err(|e| (scenario_key(e.field).to_string(), e.reason.to_string()))?;
+        self.dispersions
+            .check()
+            .map_err(|(key, m)| (format!("dispersions.{key}"), m))?;
         Ok(())
     }
 

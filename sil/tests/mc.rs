@@ -122,6 +122,17 @@ fn draws_stay_in_their_ranges_and_streams_are_independent() {
         assert!(at("d_initial_mass_kg") <= 12_000.0 && at("d_initial_mass_kg") >= 11_760.0);
         assert!((0.0..=1e-6).contains(&at("d_up_ber")));
         assert!((0.0..=2.0).contains(&at("d_att_err_deg")));
+        // Engine errors: bias and misalignment drawn in their ranges and set in the plant.
+        let b = at("d_thrust_bias_rel");
+        assert!((cfg.thrust_bias_rel[0]..=cfg.thrust_bias_rel[1]).contains(&b));
+        assert_eq!(s.plant.engine.thrust_bias_rel, b);
+        for (col, x) in [
+            ("d_misalign_y_deg", s.plant.engine.misalign_y_deg),
+            ("d_misalign_z_deg", s.plant.engine.misalign_z_deg),
+        ] {
+            assert!((cfg.misalign_deg[0]..=cfg.misalign_deg[1]).contains(&at(col)));
+            assert_eq!(x, at(col));
+        }
         assert_eq!(s.plant.aero.cd_factor, f);
         cd.push(f);
         // The same run with only `aero` draws the same aero values.
@@ -531,4 +542,129 @@ fn a_stopped_campaign_keeps_the_runs_that_finished() {
     assert_eq!(r.rows.len() + r.missing.len(), 6);
     assert_eq!(r.rows[0].index, 0);
     assert!(r.missing.contains(&5));
+}
+
+/// A scenario file equal to the built-in scenario (some keys spelled out with their default
+/// values, and a `[dispersions]` table with the default ranges) gives the same rows as the
+/// built-in base; its `[dispersions]` table and `--set` change the ranges; replay works.
+#[test]
+fn a_scenario_file_base_flies_the_same_runs_as_the_built_in_base() {
+    let root = tmp("scenario");
+    let file = root.join("builtin.toml");
+    std::fs::write(
+        &file,
+        "name = \"paper-nominal\"\n\
+         [initial]\n\
+         position_m = [25000.0, -20000.0, 0.0]\n\
+         velocity_mps = [-850.0, 1200.0, 0.0]\n\
+         mass_kg = 12000.0\n\
+         [sim]\n\
+         seed = 1\n\
+         [dispersions]\n\
+         cd_rel = [-0.2, 0.2]\n\
+         thrust_bias_rel = [-0.02, 0.02]\n",
+    )
+    .unwrap();
+    let d = |n: &str| root.join(n).to_string_lossy().into_owned();
+    let f = file.to_string_lossy().into_owned();
+    let common = [
+        "--runs",
+        "2",
+        "--disperse",
+        "aero,engine",
+        "--seed",
+        "5",
+        "--t-max-s",
+        "3",
+        "--jobs",
+        "2",
+        "--no-plots",
+        "--no-nominal",
+    ];
+    let (builtin, from_file, narrowed) = (d("builtin"), d("file"), d("narrowed"));
+    let run = |extra: &[&str], out: &str| {
+        let mut a: Vec<&str> = common.to_vec();
+        a.extend(extra);
+        a.extend(["--out", out]);
+        sil_mc(&a).unwrap()
+    };
+    run(&[], &builtin);
+    run(&["--scenario", &f], &from_file);
+    assert_eq!(
+        strip_wall_csv(&root.join("builtin/runs.csv")),
+        strip_wall_csv(&root.join("file/runs.csv"))
+    );
+    let text = sil_mc(&["--replay", &from_file, "--run", "1"]).unwrap();
+    assert!(text.contains("identical to its campaign row"), "{text}");
+    // The file's ranges and `--set` are the campaign's ranges.
+    std::fs::write(
+        &file,
+        "[dispersions]\ncd_rel = [-0.05, 0.05]\nmisalign_deg = [0.1, 0.2]\n",
+    )
+    .unwrap();
+    run(
+        &["--scenario", &f, "--set", "dispersions.cl_rel=[0.0, 0.01]"],
+        &narrowed,
+    );
+    let data = output::read_dir(Path::new(&narrowed)).unwrap();
+    assert_eq!(data.file.spec.dispersions.cd_rel, [-0.05, 0.05]);
+    assert_eq!(data.file.spec.dispersions.cl_rel, [0.0, 0.01]);
+    let cols = data.file.spec.columns();
+    for r in &data.rows {
+        let at = |name: &str| r.dispersed[cols.iter().position(|c| *c == name).unwrap()];
+        assert!((0.95..=1.05).contains(&at("d_cd_factor")));
+        assert!((1.0..=1.01).contains(&at("d_cl_factor")));
+        assert!((0.1..=0.2).contains(&at("d_misalign_y_deg")));
+        assert!((0.1..=0.2).contains(&at("d_misalign_z_deg")));
+    }
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn bad_dispersions_in_a_scenario_are_refused_with_key_and_line() {
+    let root = tmp("scenario-bad");
+    let file = root.join("bad.toml");
+    let f = file.to_string_lossy().into_owned();
+    let out = root.join("out").to_string_lossy().into_owned();
+    let refuse = |text: &str| {
+        std::fs::write(&file, text).unwrap();
+        format!(
+            "{:#}",
+            sil_mc(&["--runs", "1", "--scenario", &f, "--out", &out]).unwrap_err()
+        )
+    };
+    let e = refuse("name = \"x\"\n[dispersions]\ncd_rel = [-0.1, 0.1]\ncd_rell = [-0.1, 0.1]\n");
+    assert!(e.contains("cd_rell") && e.contains("bad.toml:4"), "{e}");
+    let e = refuse("[dispersions]\n\nxcp_rel = [0.1, -0.1]\n");
+    assert!(
+        e.contains("dispersions.xcp_rel") && e.contains(":3") && e.contains("exceeds"),
+        "{e}"
+    );
+    let e = refuse("[dispersions]\ndrop_prob = [0.0, 1.5]\n");
+    assert!(
+        e.contains("dispersions.drop_prob") && e.contains("physically valid"),
+        "{e}"
+    );
+    let e = refuse("[dispersions]\ncd_rel = [-1.5, 0.2]\n");
+    assert!(e.contains("dispersions.cd_rel"), "{e}");
+    let e = refuse("[dispersions]\nthrust_bias_rel = [-0.02, 0.9]\n");
+    assert!(e.contains("dispersions.thrust_bias_rel"), "{e}");
+    // A --set override is checked the same way.
+    std::fs::write(&file, "").unwrap();
+    let e = format!(
+        "{:#}",
+        sil_mc(&[
+            "--runs",
+            "1",
+            "--scenario",
+            &f,
+            "--set",
+            "dispersions.ber=[0.5, 0.1]",
+            "--out",
+            &out
+        ])
+        .unwrap_err()
+    );
+    assert!(e.contains("dispersions.ber"), "{e}");
+    let _ = std::fs::remove_dir_all(&root);
 }

@@ -1,9 +1,9 @@
 //! The `sil mc` command: run (a shard of) a campaign, merge shards, replay one run.
 //!
 //! ```text
-//! sil mc --runs 100 --disperse aero --seed 1 [--base default|paper] [--aerodb FILE]
-//!        [--dispersions FILE.toml] [--t-max-s T] [--jobs J] [--shard i/n] [--out DIR]
-//!        [--json] [--no-plots] [--no-nominal]
+//! sil mc --runs 100 --disperse aero --seed 1 [--scenario FILE] [--set KEY=VALUE]...
+//!        [--base default|paper] [--aerodb FILE] [--dispersions FILE.toml] [--t-max-s T]
+//!        [--jobs J] [--shard i/n] [--out DIR] [--json] [--no-plots] [--no-nominal]
 //! sil mc merge DIR... --out DIR [--json] [--no-plots]
 //! sil mc --replay DIR --run K
 //! ```
@@ -54,12 +54,22 @@ pub enum McCommand {
     },
 }
 
-/// How the base setup was built (recorded in `campaign.json` so `--replay` rebuilds it).
+/// How the base setup was built (recorded in `base.json` so `--replay` rebuilds it).
 #[derive(Args, Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BaseOptions {
-    /// Base setup: `default` (this project's design) or `paper` (the paper's G&C choices).
+    /// Guidance-and-control mode of the base: `default` (this project's design) or `paper`
+    /// (the paper's choices: no tracking loop, guidance every 10 s).
     #[arg(long = "base", default_value = "default")]
     pub name: String,
+    /// Scenario file (TOML, as for `sil fly --scenario`) to use as the base instead of the
+    /// built-in default scenario; its `[dispersions]` table sets the dispersion ranges.
+    #[arg(long)]
+    #[serde(default)]
+    pub scenario: Option<PathBuf>,
+    /// Override a scenario key, e.g. `--set initial.mass_kg=11500` (as `sil fly --set`).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    #[serde(default)]
+    pub set: Vec<String>,
     /// Fly the plant with this aero database (C_D, C_L, x_CP interpolated), e.g.
     /// data/aero/booster_reference.csv.
     #[arg(long)]
@@ -70,27 +80,39 @@ pub struct BaseOptions {
 }
 
 impl BaseOptions {
-    /// Builds the base setup.
-    pub fn build(&self) -> anyhow::Result<FlightSetup> {
-        let mut b = base::by_name(&self.name)?;
+    /// Builds the base (setup, planner settings, the scenario's dispersion ranges).
+    pub fn build_base(&self) -> anyhow::Result<base::Base> {
+        let mut b = base::build(&self.name, self.scenario.as_deref(), &self.set)?;
         if let Some(p) = &self.aerodb {
-            b = base::with_database(b, p)?;
+            b.setup = base::with_database(b.setup, p)?;
         }
         if let Some(t) = self.t_max_s {
             if !(t.is_finite() && t > 0.0) {
                 bail!("--t-max-s must be a positive number of seconds, got {t}");
             }
-            b.sim.t_max_s = t;
+            b.setup.sim.t_max_s = t;
         }
-        b.plant
+        b.setup
+            .plant
             .validate()
-            .with_context(|| format!("base setup `{}`", self.name))?;
+            .with_context(|| format!("base setup `{}`", self.label()))?;
         Ok(b)
+    }
+
+    /// Builds the base setup alone.
+    pub fn build(&self) -> anyhow::Result<FlightSetup> {
+        Ok(self.build_base()?.setup)
     }
 
     /// The base's label in summaries.
     pub fn label(&self) -> String {
         let mut s = self.name.clone();
+        if let Some(p) = &self.scenario {
+            s += &format!(" scenario={}", p.display());
+        }
+        for o in &self.set {
+            s += &format!(" set {o}");
+        }
         if let Some(p) = &self.aerodb {
             s += &format!(" aerodb={}", p.display());
         }
@@ -118,7 +140,8 @@ pub struct RunArgs {
     #[command(flatten)]
     pub base: BaseOptions,
     /// TOML file overriding the dispersion ranges (keys of `DispersionConfig`, e.g.
-    /// `cd_rel = [-0.1, 0.1]`; see docs/montecarlo.md).
+    /// `cd_rel = [-0.1, 0.1]`; see docs/montecarlo.md); replaces the scenario's
+    /// `[dispersions]` table.
     #[arg(long)]
     pub dispersions: Option<PathBuf>,
     /// Worker threads (default: the number of cores).
@@ -245,14 +268,23 @@ fn campaign(a: RunArgs, out: &mut dyn Write) -> anyhow::Result<()> {
         Some(j) => j,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
-    let base_setup = a.base.build()?;
-    let mut spec = CampaignSpec::new(a.runs, a.seed, groups, &a.base.label(), &base_setup);
+    let mut a = a;
+    if let Some(p) = &a.base.scenario {
+        // Absolute, so `--replay` finds it from any directory.
+        a.base.scenario = Some(
+            std::fs::canonicalize(p).with_context(|| format!("scenario file {}", p.display()))?,
+        );
+    }
+    let built = a.base.build_base()?;
+    let mut spec = CampaignSpec::new(a.runs, a.seed, groups, &a.base.label(), &built.setup);
+    spec.base_fingerprint = super::fingerprint_with(&built.setup, &built.guidance);
+    spec.dispersions = built.dispersions.clone();
     if let Some(p) = &a.dispersions {
         spec.dispersions = read_dispersions(p)?;
     }
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
-    let base_setup = Arc::new(base_setup);
-    let fly = runner::fly_scvx();
+    let base_setup = Arc::new(built.setup);
+    let fly = runner::fly_scvx_with(built.guidance);
 
     let stop = Arc::new(AtomicBool::new(false));
     {
@@ -341,8 +373,9 @@ fn replay(dir: &Path, k: u64, out: &mut dyn Write) -> anyhow::Result<()> {
             e.column()
         )
     })?;
-    let base_setup = bfile.base.build()?;
-    let fp = super::fingerprint(&base_setup);
+    let built = bfile.base.build_base()?;
+    let base_setup = built.setup;
+    let fp = super::fingerprint_with(&base_setup, &built.guidance);
     if fp != spec.base_fingerprint {
         bail!(
             "the base setup `{}` rebuilt today has fingerprint {fp}, the campaign was flown on {}: the code or the data changed",
@@ -354,7 +387,7 @@ fn replay(dir: &Path, k: u64, out: &mut dyn Write) -> anyhow::Result<()> {
         bail!("--run {k}: the campaign has runs 0..{}", spec.runs);
     }
     let (setup, seed, values) = spec.setup_for_run(&base_setup, k);
-    let rec = runner::fly_scvx()(&setup)?;
+    let rec = runner::fly_scvx_with(built.guidance)(&setup)?;
     let row = RunRow::from_record(k, seed, values, &setup, &rec);
     let rdir = dir.join(format!("replay-{k}"));
     std::fs::create_dir_all(&rdir)?;

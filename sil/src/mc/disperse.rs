@@ -42,7 +42,7 @@ pub enum Group {
     Turbulence,
     /// Initial and dry mass.
     Mass,
-    /// Specific impulse, maximum thrust, gimbal lag.
+    /// Specific impulse, maximum thrust, gimbal lag, thrust bias, thrust-line misalignment.
     Engine,
     /// Sensor noise levels and biases.
     Sensors,
@@ -92,7 +92,14 @@ impl Group {
             Group::Gust => &["d_gust_mps", "d_gust_dir_deg", "d_gust_alt_m"],
             Group::Turbulence => &["d_turb_sigma_mps"],
             Group::Mass => &["d_initial_mass_kg", "d_dry_mass_kg"],
-            Group::Engine => &["d_isp_s", "d_thrust_max_n", "d_gimbal_lag_s"],
+            Group::Engine => &[
+                "d_isp_s",
+                "d_thrust_max_n",
+                "d_gimbal_lag_s",
+                "d_thrust_bias_rel",
+                "d_misalign_y_deg",
+                "d_misalign_z_deg",
+            ],
             Group::Sensors => &[
                 "d_pos_noise_m",
                 "d_vel_noise_mps",
@@ -196,6 +203,12 @@ pub struct DispersionConfig {
     pub thrust_max_rel: Range,
     /// `engine`: relative change of the gimbal lag time constant. Default [-0.2, 0.5].
     pub gimbal_lag_rel: Range,
+    /// `engine`: thrust bias added to `engine.thrust_bias_rel` (delivered = throttle-set x
+    /// (1 + bias)). Default [-0.02, 0.02].
+    pub thrust_bias_rel: Range,
+    /// `engine`: thrust-line misalignment added to `engine.misalign_y_deg` and (drawn
+    /// separately) `engine.misalign_z_deg`, deg. Default [-0.25, 0.25].
+    pub misalign_deg: Range,
     /// `sensors`: position noise 1 sigma, m. Default [0, 2].
     pub pos_noise_m: Range,
     /// `sensors`: velocity noise 1 sigma, m/s. Default [0, 0.2].
@@ -244,6 +257,8 @@ impl Default for DispersionConfig {
             isp_rel: [-0.01, 0.01],
             thrust_max_rel: [-0.03, 0.03],
             gimbal_lag_rel: [-0.2, 0.5],
+            thrust_bias_rel: [-0.02, 0.02],
+            misalign_deg: [-0.25, 0.25],
             pos_noise_m: [0.0, 2.0],
             vel_noise_mps: [0.0, 0.2],
             att_noise_rad: [0.0, 1e-3],
@@ -261,48 +276,92 @@ impl Default for DispersionConfig {
     }
 }
 
+/// Physically valid bounds of each range (both ends must lie inside): relative changes keep
+/// the dispersed quantity positive, speeds, noise levels and lengths are non-negative,
+/// probabilities are in [0, 1]; the engine errors stay inside the plant's limits.
+const LIMITS: [(&str, f64, f64); 30] = [
+    ("cd_rel", -0.99, 10.0),
+    ("cl_rel", -1.0, 10.0),
+    ("xcp_rel", -0.99, 1.0),
+    ("wind_speed_mps", 0.0, 200.0),
+    ("wind_scale", 0.0, 20.0),
+    ("wind_dir_deg", -720.0, 720.0),
+    ("gust_mps", 0.0, 200.0),
+    ("gust_dir_deg", -720.0, 720.0),
+    ("gust_alt_m", 0.0, 1e5),
+    ("turb_sigma_mps", 0.0, 50.0),
+    ("initial_mass_rel", -0.99, 1.0),
+    ("dry_mass_rel", -0.99, 1.0),
+    ("isp_rel", -0.99, 1.0),
+    ("thrust_max_rel", -0.99, 1.0),
+    ("gimbal_lag_rel", -0.99, 100.0),
+    ("thrust_bias_rel", -0.5, 0.5),
+    ("misalign_deg", -5.0, 5.0),
+    ("pos_noise_m", 0.0, 1e4),
+    ("vel_noise_mps", 0.0, 1e3),
+    ("att_noise_rad", 0.0, 1.0),
+    ("rate_noise_rps", 0.0, 1.0),
+    ("pos_bias_m", -1e4, 1e4),
+    ("vel_bias_mps", -1e3, 1e3),
+    ("rate_bias_rps", -1.0, 1.0),
+    ("ber", 0.0, 1.0),
+    ("drop_prob", 0.0, 1.0),
+    ("r0_m", -1e5, 1e5),
+    ("v0_mps", -1e3, 1e3),
+    ("att_err_deg", 0.0, 180.0),
+    ("w0_dps", -360.0, 360.0),
+];
+
 impl DispersionConfig {
-    /// Checks that every range is finite with `lo <= hi`, naming the first bad field.
-    pub fn validate(&self) -> Result<(), String> {
-        let ranges: [(&str, Range); 28] = [
-            ("cd_rel", self.cd_rel),
-            ("cl_rel", self.cl_rel),
-            ("xcp_rel", self.xcp_rel),
-            ("wind_speed_mps", self.wind_speed_mps),
-            ("wind_scale", self.wind_scale),
-            ("wind_dir_deg", self.wind_dir_deg),
-            ("gust_mps", self.gust_mps),
-            ("gust_dir_deg", self.gust_dir_deg),
-            ("gust_alt_m", self.gust_alt_m),
-            ("turb_sigma_mps", self.turb_sigma_mps),
-            ("initial_mass_rel", self.initial_mass_rel),
-            ("dry_mass_rel", self.dry_mass_rel),
-            ("isp_rel", self.isp_rel),
-            ("thrust_max_rel", self.thrust_max_rel),
-            ("gimbal_lag_rel", self.gimbal_lag_rel),
-            ("pos_noise_m", self.pos_noise_m),
-            ("vel_noise_mps", self.vel_noise_mps),
-            ("att_noise_rad", self.att_noise_rad),
-            ("rate_noise_rps", self.rate_noise_rps),
-            ("pos_bias_m", self.pos_bias_m),
-            ("vel_bias_mps", self.vel_bias_mps),
-            ("rate_bias_rps", self.rate_bias_rps),
-            ("ber", self.ber),
-            ("drop_prob", self.drop_prob),
-            ("r0_m", self.r0_m),
-            ("v0_mps", self.v0_mps),
-            ("att_err_deg", self.att_err_deg),
-            ("w0_dps", self.w0_dps),
-        ];
-        for (name, [lo, hi]) in ranges {
+    fn ranges(&self) -> [Range; 30] {
+        [
+            self.cd_rel,
+            self.cl_rel,
+            self.xcp_rel,
+            self.wind_speed_mps,
+            self.wind_scale,
+            self.wind_dir_deg,
+            self.gust_mps,
+            self.gust_dir_deg,
+            self.gust_alt_m,
+            self.turb_sigma_mps,
+            self.initial_mass_rel,
+            self.dry_mass_rel,
+            self.isp_rel,
+            self.thrust_max_rel,
+            self.gimbal_lag_rel,
+            self.thrust_bias_rel,
+            self.misalign_deg,
+            self.pos_noise_m,
+            self.vel_noise_mps,
+            self.att_noise_rad,
+            self.rate_noise_rps,
+            self.pos_bias_m,
+            self.vel_bias_mps,
+            self.rate_bias_rps,
+            self.ber,
+            self.drop_prob,
+            self.r0_m,
+            self.v0_mps,
+            self.att_err_deg,
+            self.w0_dps,
+        ]
+    }
+
+    /// Checks every range: finite, `lo <= hi`, and both ends physically valid (see the
+    /// limits in the field docs and `docs/montecarlo.md`). The error is `(key, message)`.
+    pub fn check(&self) -> Result<(), (String, String)> {
+        for ((name, min, max), [lo, hi]) in LIMITS.iter().zip(self.ranges()) {
+            let fail = |m: String| Err(((*name).to_string(), m));
             if !(lo.is_finite() && hi.is_finite()) {
-                return Err(format!(
-                    "dispersion `{name}`: bounds must be finite, got [{lo}, {hi}]"
-                ));
+                return fail(format!("bounds must be finite, got [{lo}, {hi}]"));
             }
             if lo > hi {
-                return Err(format!(
-                    "dispersion `{name}`: lower bound {lo} exceeds upper bound {hi}"
+                return fail(format!("lower bound {lo} exceeds upper bound {hi}"));
+            }
+            if lo < *min || hi > *max {
+                return fail(format!(
+                    "range [{lo}, {hi}] leaves the physically valid interval [{min}, {max}]"
                 ));
             }
         }
@@ -310,13 +369,20 @@ impl DispersionConfig {
             ("gust_length_m", self.gust_length_m),
             ("turb_length_m", self.turb_length_m),
         ] {
-            if !(x.is_finite() && x > 0.0) {
-                return Err(format!(
-                    "dispersion `{name}`: must be a positive length, got {x}"
+            if !(x.is_finite() && x > 0.0 && x <= 1e5) {
+                return Err((
+                    name.to_string(),
+                    format!("must be a positive length (at most 1e5 m), got {x}"),
                 ));
             }
         }
         Ok(())
+    }
+
+    /// [`Self::check`] with the key in the message: `dispersion `key`: ...`.
+    pub fn validate(&self) -> Result<(), String> {
+        self.check()
+            .map_err(|(key, m)| format!("dispersion `{key}`: {m}"))
     }
 }
 
@@ -437,7 +503,18 @@ pub fn apply(
                 e.isp_s *= 1.0 + uniform(&mut r, cfg.isp_rel);
                 e.thrust_max_n *= 1.0 + uniform(&mut r, cfg.thrust_max_rel);
                 e.gimbal_lag_s *= 1.0 + uniform(&mut r, cfg.gimbal_lag_rel);
-                values.extend([e.isp_s, e.thrust_max_n, e.gimbal_lag_s]);
+                // Drawn after the older engine values, so their draws are unchanged.
+                e.thrust_bias_rel += uniform(&mut r, cfg.thrust_bias_rel);
+                e.misalign_y_deg += uniform(&mut r, cfg.misalign_deg);
+                e.misalign_z_deg += uniform(&mut r, cfg.misalign_deg);
+                values.extend([
+                    e.isp_s,
+                    e.thrust_max_n,
+                    e.gimbal_lag_s,
+                    e.thrust_bias_rel,
+                    e.misalign_y_deg,
+                    e.misalign_z_deg,
+                ]);
             }
             Group::Sensors => {
                 let s = &mut p.sensors;
@@ -513,4 +590,31 @@ pub fn columns(groups: &[Group]) -> Vec<&'static str> {
         .iter()
         .flat_map(|g| g.columns().iter().copied())
         .collect()
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+mod tests {
+    use super::*;
+
+    /// `LIMITS` and `ranges()` are aligned by position: each limit's name is the serde key of
+    /// the range it checks, and every range field is covered.
+    #[test]
+    fn every_range_is_checked_under_its_own_name() {
+        let default = serde_json::to_value(DispersionConfig::default()).unwrap();
+        let ranges = default
+            .as_object()
+            .unwrap()
+            .iter()
+            .filter(|(_, v)| v.is_array())
+            .count();
+        assert_eq!(ranges, LIMITS.len());
+        for (name, _, max) in LIMITS {
+            let mut v = default.clone();
+            v[name] = serde_json::json!([max, max * 2.0 + 1.0]);
+            let cfg: DispersionConfig = serde_json::from_value(v).unwrap();
+            assert_eq!(cfg.check().unwrap_err().0, name);
+        }
+        assert!(DispersionConfig::default().check().is_ok());
+    }
 }

@@ -152,6 +152,22 @@ impl CampaignSpec {
     }
 }
 
+/// [`fingerprint`] of the base together with the planner's build-time settings (what the
+/// CLI records: a scenario's `[guidance]` table changes the flights too).
+pub fn fingerprint_with(base: &FlightSetup, guidance: &fsw::guidance::GuidanceSettings) -> String {
+    let mut h = fnv1a(0xcbf2_9ce4_8422_2325, fingerprint(base).as_bytes());
+    h = fnv1a(h, format!("{guidance:?}").as_bytes());
+    format!("{h:016x}")
+}
+
+fn fnv1a(mut h: u64, bytes: &[u8]) -> u64 {
+    for &byte in bytes {
+        h ^= u64::from(byte);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
+
 /// FNV-1a hash (hex) of the base setup's debug form (every field, floats in shortest
 /// round-trip form), and the aero database's name and metadata (not its tables).
 pub fn fingerprint(base: &FlightSetup) -> String {
