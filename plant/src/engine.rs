@@ -326,7 +326,8 @@ mod tests {
                 // Mass flow at the nominal Isp: the delivered thrust plus back pressure.
                 let p = 12_000.0;
                 let mdot = e.mass_rate(true, t, p);
-                let expect = -((1.0 + bias) * t + 3.1416 * p) / (282.0 * 9.81);
+                let a = EngineConfig::default().nozzle_exit_area_m2;
+                let expect = -((1.0 + bias) * t + a * p) / (282.0 * 9.81);
                 assert!(
                     (mdot - expect).abs() <= 1e-15 * expect.abs(),
                     "{mdot} {expect}"
@@ -391,7 +392,8 @@ mod tests {
         assert_eq!(ideal.thrust_b_n[0], 60_000.0);
         let p = ideal.atmosphere.pressure_pa;
         let ratio = biased.mass_flow_kgps / ideal.mass_flow_kgps;
-        let expect = (1.02 * 60_000.0 + 3.1416 * p) / (60_000.0 + 3.1416 * p);
+        let a = EngineConfig::default().nozzle_exit_area_m2;
+        let expect = (1.02 * 60_000.0 + a * p) / (60_000.0 + a * p);
         assert!((ratio - expect).abs() < 1e-12, "{ratio} {expect}");
         let mis = Plant::new(cfg(0.0, 0.25, 0.25), 1).unwrap().diagnostics();
         let (ey, ez) = (0.25_f64.to_radians(), 0.25_f64.to_radians());
