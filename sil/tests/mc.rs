@@ -668,3 +668,56 @@ fn bad_dispersions_in_a_scenario_are_refused_with_key_and_line() {
     assert!(e.contains("dispersions.ber"), "{e}");
     let _ = std::fs::remove_dir_all(&root);
 }
+
+/// Ctrl-C on the real command: SIGINT stops the campaign between runs, the finished runs are
+/// written, `campaign.json` lists the rest as missing, and the exit status is 2.
+#[test]
+fn sigint_keeps_the_finished_runs_and_exits_with_status_2() {
+    let root = tmp("sigint");
+    let out = root.join("out");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_sil"))
+        .args(["mc", "--runs", "2000", "--disperse", "cp", "--seed", "3"])
+        .args([
+            "--t-max-s",
+            "1",
+            "--jobs",
+            "1",
+            "--no-plots",
+            "--no-nominal",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The output directory appears once the handler is installed and the runs start; a
+    // few runs (about 0.2-0.5 s each) finish before the signal. That some are kept is
+    // asserted deterministically by `a_stopped_campaign_keeps_the_runs_that_finished`.
+    while !out.exists() {
+        assert!(child.try_wait().unwrap().is_none(), "sil mc ended early");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(2000));
+    let killed = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let result = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert_eq!(result.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("interrupted"), "{stderr}");
+    let data = output::read_dir(&out).unwrap();
+    assert!(data.file.interrupted);
+    assert_eq!(data.rows.len() as u64, data.file.runs_done);
+    assert_eq!(data.rows.len() + data.file.missing.len(), 2000);
+    assert!(data.rows.len() < 2000, "{} rows", data.rows.len());
+    eprintln!("{} runs kept before SIGINT", data.rows.len());
+    // The kept runs are the first ones (one job flies them in order), and complete.
+    for (k, r) in data.rows.iter().enumerate() {
+        assert_eq!(r.index, k as u64);
+        assert_ne!(r.outcome, "error", "{}", r.reason);
+    }
+    let _ = std::fs::remove_dir_all(&root);
+}

@@ -282,10 +282,7 @@ fn campaign(a: RunArgs, out: &mut dyn Write) -> anyhow::Result<()> {
     if let Some(p) = &a.dispersions {
         spec.dispersions = read_dispersions(p)?;
     }
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
-    let base_setup = Arc::new(built.setup);
-    let fly = runner::fly_scvx_with(built.guidance);
-
+    // The handler is in place before the output directory appears (a test waits for it).
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();
@@ -295,6 +292,9 @@ fn campaign(a: RunArgs, out: &mut dyn Write) -> anyhow::Result<()> {
             );
         }
     }
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let base_setup = Arc::new(built.setup);
+    let fly = runner::fly_scvx_with(built.guidance);
     let planned = (0..spec.runs).filter(|k| shard.contains(*k)).count() as u64;
     let bar = indicatif::ProgressBar::new(planned);
     bar.set_style(
