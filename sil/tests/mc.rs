@@ -721,3 +721,40 @@ fn sigint_keeps_the_finished_runs_and_exits_with_status_2() {
     }
     let _ = std::fs::remove_dir_all(&root);
 }
+
+/// A flight that never gets a guidance plan (1.5 km up, falling at 300 m/s: no trajectory
+/// exists) is classed `crashed:no_plan`, with the reason saying the engine never ignited.
+#[test]
+fn a_crash_without_any_plan_is_classed_no_plan() {
+    let root = tmp("noplan");
+    let out = root.join("out").to_string_lossy().into_owned();
+    sil_mc(&[
+        "--runs",
+        "1",
+        "--disperse",
+        "none",
+        "--set",
+        "initial.position_m=[1500,0,0]",
+        "--set",
+        "initial.velocity_mps=[-300,0,0]",
+        "--no-plots",
+        "--no-nominal",
+        "--out",
+        &out,
+    ])
+    .unwrap();
+    let data = output::read_dir(Path::new(&out)).unwrap();
+    let r = &data.rows[0];
+    assert_eq!(r.outcome, "crashed");
+    assert_eq!(r.guidance_solves, 0);
+    assert_eq!(r.failure, "crashed:no_plan", "{}", r.reason);
+    assert!(
+        r.reason.contains("never ignited") && r.reason.contains("speed error"),
+        "{}",
+        r.reason
+    );
+    assert_eq!(r.propellant_used_kg, 0.0);
+    let s = output::Summary::compute(&data.file.spec, &data.rows, 1.0, 1);
+    assert_eq!(s.failures_by_reason.get("crashed:no_plan"), Some(&1));
+    let _ = std::fs::remove_dir_all(&root);
+}

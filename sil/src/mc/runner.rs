@@ -63,6 +63,7 @@ pub struct RunRow {
     /// The paper's recovery: ground contact inside the 250 m circle.
     pub recovered: bool,
     /// Short failure class (empty on success): the outcome, or `crashed:CRITERION`, or
+    /// `crashed:no_plan` (ground contact without any guidance plan installed), or
     /// `error`.
     pub failure: String,
     /// Human-readable reason (empty on success).
@@ -285,14 +286,27 @@ fn classify(setup: &FlightSetup, s: &FlightSummary) -> (String, String) {
                 ),
             ];
             let failed: Vec<_> = checks.iter().filter(|c| c.1).collect();
-            let class = failed
+            let mut class = failed
                 .first()
                 .map_or("crashed".to_string(), |c| format!("crashed:{}", c.0));
-            let reason = failed
+            let mut reason = failed
                 .iter()
                 .map(|c| c.2.as_str())
                 .collect::<Vec<_>>()
                 .join(", ");
+            // No plan was ever installed: the cause, whatever criterion the impact violates.
+            if s.guidance.solves == 0 {
+                class = "crashed:no_plan".into();
+                let engine = if s.propellant_used_kg == 0.0 {
+                    "the engine never ignited"
+                } else {
+                    "the engine burned without a plan"
+                };
+                reason = format!(
+                    "no guidance plan installed ({} failed solves), {engine}: {reason}",
+                    s.guidance.failures
+                );
+            }
             (class, reason)
         }
         Outcome::ConfigRefused => (
