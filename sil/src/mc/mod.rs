@@ -8,8 +8,9 @@
 //! - [`output`]: `runs.csv`, `tracks.csv`, `summary.json`, `campaign.json`, the human
 //!   summary, shard merge.
 //! - [`plots`]: the paper's Fig. 11/12 panels and success versus dispersed parameter.
-//! - [`base`]: the built-in base setups (`default`: this project's design, `paper`: the
-//!   paper's guidance and control choices).
+//! - [`base`]: the base a campaign disperses: the built-in scenario or a scenario file (with
+//!   `--set` overrides and its `[dispersions]` table), in the `default` mode (this project's
+//!   design) or the `paper` mode (the paper's guidance and control choices).
 //! - [`cli`]: the `sil mc` command.
 //!
 //! ## Seeding
