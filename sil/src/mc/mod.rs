@@ -8,8 +8,9 @@
 //! - [`output`]: `runs.csv`, `tracks.csv`, `summary.json`, `campaign.json`, the human
 //!   summary, shard merge.
 //! - [`plots`]: the paper's Fig. 11/12 panels and success versus dispersed parameter.
-//! - [`base`]: the built-in base setups (`default`: this project's design, `paper`: the
-//!   paper's guidance and control choices).
+//! - [`base`]: the base a campaign disperses: the built-in scenario or a scenario file (with
+//!   `--set` overrides and its `[dispersions]` table), in the `default` mode (this project's
+//!   design) or the `paper` mode (the paper's guidance and control choices).
 //! - [`cli`]: the `sil mc` command.
 //!
 //! ## Seeding
@@ -150,6 +151,22 @@ impl CampaignSpec {
     pub fn columns(&self) -> Vec<&'static str> {
         disperse::columns(&self.groups)
     }
+}
+
+/// [`fingerprint`] of the base together with the planner's build-time settings (what the
+/// CLI records: a scenario's `[guidance]` table changes the flights too).
+pub fn fingerprint_with(base: &FlightSetup, guidance: &fsw::guidance::GuidanceSettings) -> String {
+    let mut h = fnv1a(0xcbf2_9ce4_8422_2325, fingerprint(base).as_bytes());
+    h = fnv1a(h, format!("{guidance:?}").as_bytes());
+    format!("{h:016x}")
+}
+
+fn fnv1a(mut h: u64, bytes: &[u8]) -> u64 {
+    for &byte in bytes {
+        h ^= u64::from(byte);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
 }
 
 /// FNV-1a hash (hex) of the base setup's debug form (every field, floats in shortest
