@@ -489,10 +489,9 @@ fn command_line_campaign_shards_merge_plots_and_replay() {
 }
 
 /// The acceptance test: a 20-run `aero` campaign on the default scenario reaches at
-/// least 95 % success. Full flights: run in release (`cargo test --release -p sil --test mc
-/// -- --ignored`).
+/// least 95 % success. Full flights (about 30 s in release on 2 cores; the README's test
+/// command is a release build).
 #[test]
-#[ignore = "needs the landing closed loop (full flights; run in release)"]
 fn aero_campaign_of_twenty_runs_succeeds_at_least_95_percent() {
     let base = Arc::new(mc::base::default_setup().unwrap());
     let spec = CampaignSpec::new(20, 1, vec![Group::Aero], "default", &base);
@@ -504,7 +503,6 @@ fn aero_campaign_of_twenty_runs_succeeds_at_least_95_percent() {
 
 /// The paper-mode campaign runs and its rates are recorded (printed for the report).
 #[test]
-#[ignore = "full flights (run in release)"]
 fn paper_mode_aero_campaign_runs_and_reports_its_rate() {
     let base = Arc::new(mc::base::paper_setup().unwrap());
     let spec = CampaignSpec::new(20, 1, vec![Group::Aero], "paper", &base);

@@ -30,8 +30,11 @@ fn nominal_default_scenario_lands() {
     let rec = fly(&[]);
     assert_landed(&rec, "nominal");
     let s = &rec.summary;
-    // The flight software reached Touchdown through the nominal modes, guidance solved.
-    assert_eq!(s.final_mode, "Touchdown");
+    // The flight software flew the nominal modes down to Terminal, guidance solved. The
+    // flight ends at the plant's ground contact, at the landing sink rate: the touchdown
+    // guard (stopped within 5 m of the ground) is for after contact, so the engine is
+    // never cut above the pad by an altitude estimate that reads low.
+    assert_eq!(s.final_mode, "Terminal");
     assert!(s.guidance.solves >= 3, "{} solves", s.guidance.solves);
     assert!(s.propellant_used_kg > 1000.0 && s.flight_time_s > 60.0);
     for m in [
@@ -261,4 +264,13 @@ fn windy_scenario_lands_with_the_wind_forecast() {
     .expect("scenario");
     let rec = fly_scenario(&sc, SolverChoice::Clarabel).expect("flight ran");
     assert_landed(&rec, "rlv-windy");
+}
+
+#[test]
+fn an_altitude_reading_low_does_not_cut_the_engine_above_the_pad() {
+    // A position sensor reading 2 m low: the vehicle still lands at the target sink rate
+    // (with the earlier 0.5 m / 10 m/s touchdown guard it touched down at -8.5 m/s).
+    let rec = fly(&["plant.sensors.position_bias_m=[-2,0,0]"]);
+    assert_landed(&rec, "altitude bias -2 m");
+    assert!((rec.summary.touchdown_velocity_mps[0] + 5.0).abs() < 0.5);
 }

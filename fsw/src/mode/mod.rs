@@ -209,16 +209,19 @@ pub fn terminal_reached(alt_m: f64, terminal_alt_m: f64) -> bool {
     alt_m <= terminal_alt_m
 }
 
-/// Guard → Touchdown: at or below the touchdown altitude with a vertical speed within the
-/// threshold, or at or below the ground whatever the speed (the engine must stop either
-/// way).
+/// Guard → Touchdown: the vehicle has stopped (vertical speed within the threshold) at or
+/// below the touchdown altitude, or the estimate is a whole touchdown altitude below the
+/// ground whatever the speed (the engine must stop either way). The touchdown altitude is
+/// a band, wider than the altitude error of the estimate: a vehicle still sinking at the
+/// landing rate inside it is not down yet, so an altitude reading a few metres low does not
+/// cut the engine above the pad.
 pub fn touchdown_sensed(
     alt_m: f64,
     v_up_mps: f64,
     touchdown_alt_m: f64,
     touchdown_speed_mps: f64,
 ) -> bool {
-    (alt_m <= touchdown_alt_m && v_up_mps.abs() <= touchdown_speed_mps) || alt_m <= 0.0
+    (alt_m <= touchdown_alt_m && v_up_mps.abs() <= touchdown_speed_mps) || alt_m <= -touchdown_alt_m
 }
 
 /// Guard for [`Fault::PropellantLow`].
@@ -409,13 +412,16 @@ mod tests {
             descent_ready(true, true) && !descent_ready(false, true) && !descent_ready(true, false)
         );
         assert!(terminal_reached(500.0, 500.0) && !terminal_reached(500.1, 500.0));
-        assert!(touchdown_sensed(0.4, -5.0, 0.5, 10.0));
-        assert!(!touchdown_sensed(0.4, -15.0, 0.5, 10.0));
+        // Defaults: a 5 m band, stopped to within 1 m/s.
+        assert!(touchdown_sensed(0.4, -0.5, 5.0, 1.0));
+        assert!(touchdown_sensed(4.0, 0.2, 5.0, 1.0), "stopped, altitude reading high");
         assert!(
-            touchdown_sensed(-0.1, -15.0, 0.5, 10.0),
-            "below ground: always"
+            !touchdown_sensed(2.0, -5.0, 5.0, 1.0),
+            "still sinking at the landing rate: an altitude reading low"
         );
-        assert!(!touchdown_sensed(3.0, -1.0, 0.5, 10.0));
+        assert!(touchdown_sensed(-5.1, -15.0, 5.0, 1.0), "far below ground: always");
+        assert!(!touchdown_sensed(-1.0, -5.0, 5.0, 1.0));
+        assert!(!touchdown_sensed(6.0, 0.0, 5.0, 1.0));
         assert!(propellant_low(2900.0, 2750.0, 200.0) && !propellant_low(3000.0, 2750.0, 200.0));
         assert!(propellant_exhausted(2750.0, 2750.0) && !propellant_exhausted(2751.0, 2750.0));
     }
