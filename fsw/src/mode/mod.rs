@@ -414,12 +414,18 @@ mod tests {
         assert!(terminal_reached(500.0, 500.0) && !terminal_reached(500.1, 500.0));
         // Defaults: a 5 m band, stopped to within 1 m/s.
         assert!(touchdown_sensed(0.4, -0.5, 5.0, 1.0));
-        assert!(touchdown_sensed(4.0, 0.2, 5.0, 1.0), "stopped, altitude reading high");
+        assert!(
+            touchdown_sensed(4.0, 0.2, 5.0, 1.0),
+            "stopped, altitude reading high"
+        );
         assert!(
             !touchdown_sensed(2.0, -5.0, 5.0, 1.0),
             "still sinking at the landing rate: an altitude reading low"
         );
-        assert!(touchdown_sensed(-5.1, -15.0, 5.0, 1.0), "far below ground: always");
+        assert!(
+            touchdown_sensed(-5.1, -15.0, 5.0, 1.0),
+            "far below ground: always"
+        );
         assert!(!touchdown_sensed(-1.0, -5.0, 5.0, 1.0));
         assert!(!touchdown_sensed(6.0, 0.0, 5.0, 1.0));
         assert!(propellant_low(2900.0, 2750.0, 200.0) && !propellant_low(3000.0, 2750.0, 200.0));
