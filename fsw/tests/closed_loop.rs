@@ -31,6 +31,9 @@ struct Plant {
     beta_cmd: [f64; 2],
     /// Delivered / commanded thrust (an engine dispersion).
     thrust_factor: f64,
+    /// Velocity at ground contact; the vehicle then rests on its legs (held at the ground,
+    /// at rest), so the flight software can sense the touchdown.
+    contact_v: Option<[f64; 3]>,
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -78,6 +81,12 @@ impl Plant {
             self.v[k] += (f_i[k] / self.m + if k == 0 { -vehicle.g0_mps2 } else { 0.0 }) * dt;
         }
         self.m -= t / (vehicle.isp_s * vehicle.g0_mps2) * dt;
+        if self.r[0] <= 0.0 {
+            self.contact_v.get_or_insert(self.v);
+            self.r[0] = 0.0;
+            self.v = [0.0; 3];
+            self.w = [0.0; 3];
+        }
     }
 }
 
@@ -123,6 +132,7 @@ fn fly(tracking: bool, thrust_factor: f64) -> Flight {
         thrust_n: 0.0,
         beta_cmd: [0.0; 2],
         thrust_factor,
+        contact_v: None,
     };
     let disturbance = [0.0, 300.0, -200.0];
     let dt_plant = 0.001;
@@ -131,6 +141,7 @@ fn fly(tracking: bool, thrust_factor: f64) -> Flight {
     let mut descent_at = None;
     let mut worst_error_deg: f64 = 0.0;
     let mut touchdown = None;
+    let mut contact_at: Option<u64> = None;
     let mut downlink = Vec::new();
     let mut buf = [0u8; 1024];
     for _tick in 0..20_000u32 {
@@ -187,7 +198,11 @@ fn fly(tracking: bool, thrust_factor: f64) -> Flight {
                 .expect("arm accepted");
             armed = true;
         }
-        if touchdown.is_some() || plant.r[0] < -1.0 {
+        if plant.contact_v.is_some() && contact_at.is_none() {
+            contact_at = Some(now_us);
+        }
+        // Until the touchdown is sensed, or 2 s on the ground without it.
+        if touchdown.is_some() || contact_at.is_some_and(|t| now_us > t + 2_000_000) {
             break;
         }
         if std::env::var("CL_TRACE").is_ok() && now_us % 2_000_000 == 0 {
@@ -222,7 +237,7 @@ fn fly(tracking: bool, thrust_factor: f64) -> Flight {
         modes,
         worst_error_deg,
         horizontal_miss_m: plant.r[1].hypot(plant.r[2]),
-        v_td: plant.v,
+        v_td: plant.contact_v.unwrap_or(plant.v),
         solves: g.solves,
         failures: g.failures,
         engine_on_after: plant.engine_on,
