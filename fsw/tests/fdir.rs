@@ -657,10 +657,27 @@ fn terminal_then_touchdown_cuts_the_engine() {
         });
     }
     assert_eq!(run.fsw.mode(), FlightMode::Terminal);
+    // 0.3 m up and still sinking at 4 m/s: not down yet (an altitude reading low must not
+    // cut the engine above the pad).
     run.tick_with(|_| {
         Some(sensors(
             [0.3, 0.0, 0.0],
             [-4.0, 0.0, 0.0],
+            Q0,
+            [0.0; 3],
+            5000.0,
+        ))
+    });
+    run.ticks(0);
+    for _ in 0..2 {
+        run.tick_with(|_| None);
+    }
+    assert_eq!(run.fsw.mode(), FlightMode::Terminal);
+    // On the legs: stopped within the touchdown band.
+    run.tick_with(|_| {
+        Some(sensors(
+            [0.3, 0.0, 0.0],
+            [-0.2, 0.0, 0.0],
             Q0,
             [0.0; 3],
             5000.0,
