@@ -8,13 +8,8 @@ fn guide_writes_trajectory_and_summary() {
     let dir = std::env::temp_dir().join(format!("sil-guide-test-{}", std::process::id()));
     let opts = GuideOptions {
         scenario: None,
-        // The 3-DoF paper problem (no aerodynamic cone): from the initial state at 25 km the
-        // cone's SOCPs do not converge yet (Clarabel reports numerical failure after a few
-        // SCvx iterations); in flight the first plans succeed below about 10 km.
-        overrides: vec![
-            "guidance.nodes=20".into(),
-            "guidance.aero_cone_enabled=false".into(),
-        ],
+        // The built-in design (aerodynamic cone, funnel, 10 m landing gate) at K = 20.
+        overrides: vec!["guidance.nodes=20".into()],
         json: false,
         out: dir.clone(),
         bench: false,
@@ -27,8 +22,8 @@ fn guide_writes_trajectory_and_summary() {
     assert!(lines[0].starts_with("t_s,r_x_m,"));
     let last: Vec<f64> = lines[20].split(',').map(|v| v.parse().unwrap()).collect();
     assert!(
-        last[1].abs() < 1e-3 && (last[4] + 5.0).abs() < 1e-3,
-        "ends on the target: {last:?}"
+        (last[1] - 10.0).abs() < 1e-3 && last[2].abs() < 1e-3 && (last[4] + 5.0).abs() < 1e-3,
+        "ends at the landing gate, 10 m above the target: {last:?}"
     );
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("guide.json")).unwrap()).unwrap();
