@@ -152,7 +152,7 @@ fn main() -> anyhow::Result<()> {
         o.seed
     );
     let b = base::build("default", None, &[])?;
-    let fly = runner::fly_scvx_with(b.guidance);
+    let fly = runner::fly_scvx_base(&b);
     println!();
     println!(
         "| campaign | jobs | runs | wall | runs/s | mean run (wall) | CPU per run | success |"

@@ -338,10 +338,11 @@ impl Default for Guidance {
     }
 }
 
-/// The onboard wind forecast of a mean wind profile: a power law sampled at altitudes that
+/// The onboard wind forecast of a mean wind profile (`None` when a table has more points
+/// than the onboard table holds): a power law sampled at altitudes that
 /// follow its curvature (the ground, the reference altitude, then doubling up to the top
 /// of the law), a table taken as it is.
-fn wind_forecast(profile: &plant::environment::WindProfile) -> Option<WindTable> {
+pub fn wind_forecast(profile: &plant::environment::WindProfile) -> Option<WindTable> {
     use plant::environment::WindProfile;
     let horizontal = |h: f64| {
         let w = profile.at(h);

@@ -36,6 +36,9 @@ pub struct Base {
     pub guidance: GuidanceSettings,
     /// The scenario's `[dispersions]` table (defaults when it has none).
     pub dispersions: DispersionConfig,
+    /// `guidance.wind_forecast`: each run's planner gets that run's (dispersed) mean wind
+    /// profile as its forecast, a perfect sounding; gusts and turbulence stay unknown.
+    pub wind_forecast: bool,
 }
 
 /// Builds the base in `mode` (`default` or `paper`) from the scenario file `scenario` (the
@@ -60,6 +63,7 @@ pub fn build(mode: &str, scenario: Option<&Path>, sets: &[String]) -> anyhow::Re
         setup,
         guidance: flight.guidance,
         dispersions: sc.dispersions,
+        wind_forecast: sc.guidance.wind_forecast,
     })
 }
 

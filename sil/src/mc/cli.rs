@@ -293,8 +293,8 @@ fn campaign(a: RunArgs, out: &mut dyn Write) -> anyhow::Result<()> {
         }
     }
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let fly = runner::fly_scvx_base(&built);
     let base_setup = Arc::new(built.setup);
-    let fly = runner::fly_scvx_with(built.guidance);
     let planned = (0..spec.runs).filter(|k| shard.contains(*k)).count() as u64;
     let bar = indicatif::ProgressBar::new(planned);
     bar.set_style(
@@ -374,6 +374,7 @@ fn replay(dir: &Path, k: u64, out: &mut dyn Write) -> anyhow::Result<()> {
         )
     })?;
     let built = bfile.base.build_base()?;
+    let fly = runner::fly_scvx_base(&built);
     let base_setup = built.setup;
     let fp = super::fingerprint_with(&base_setup, &built.guidance);
     if fp != spec.base_fingerprint {
@@ -387,7 +388,7 @@ fn replay(dir: &Path, k: u64, out: &mut dyn Write) -> anyhow::Result<()> {
         bail!("--run {k}: the campaign has runs 0..{}", spec.runs);
     }
     let (setup, seed, values) = spec.setup_for_run(&base_setup, k);
-    let rec = runner::fly_scvx_with(built.guidance)(&setup)?;
+    let rec = fly(&setup)?;
     let row = RunRow::from_record(k, seed, values, &setup, &rec);
     let rdir = dir.join(format!("replay-{k}"));
     std::fs::create_dir_all(&rdir)?;

@@ -32,10 +32,34 @@ pub fn fly_scvx() -> Arc<FlyFn> {
     let settings = crate::scenario::Scenario::builtin()
         .guidance_settings()
         .unwrap_or_else(|_| GuidanceSettings::paper_default());
-    fly_scvx_with(settings)
+    fly_scvx_forecasting(settings)
 }
 
-/// [`fly_scvx`] with the planner's build-time settings given.
+/// How a campaign on `base` flies: the base's planner settings, and with
+/// [`super::base::Base::wind_forecast`] each run's own mean wind profile as the forecast.
+pub fn fly_scvx_base(base: &super::base::Base) -> Arc<FlyFn> {
+    if base.wind_forecast {
+        fly_scvx_forecasting(base.guidance)
+    } else {
+        fly_scvx_with(base.guidance)
+    }
+}
+
+/// [`fly_scvx_with`], the forecast replaced per run by the run's mean wind profile.
+pub fn fly_scvx_forecasting(settings: GuidanceSettings) -> Arc<FlyFn> {
+    Arc::new(move |setup: &FlightSetup| {
+        let mut s = settings;
+        s.wind =
+            crate::scenario::wind_forecast(&setup.plant.environment.wind).ok_or_else(|| {
+                anyhow::anyhow!(
+                    "plant.environment.wind: more points than the onboard forecast holds"
+                )
+            })?;
+        crate::flight::fly_built(setup, move || (Scvx::new(s), ClarabelSolver::default()))
+    })
+}
+
+/// [`fly_scvx`] with the planner's build-time settings given (a fixed forecast).
 pub fn fly_scvx_with(settings: GuidanceSettings) -> Arc<FlyFn> {
     Arc::new(move |setup: &FlightSetup| {
         crate::flight::fly_built(setup, move || {
