@@ -42,6 +42,7 @@ fn main() -> anyhow::Result<()> {
         target_velocity_mps: [-5.0, 0.0, 0.0],
         dry_mass_kg: 2750.0,
         database: None,
+        forecast_error: Default::default(),
     };
     let rec = std::thread::Builder::new()
         .stack_size(256 << 20)

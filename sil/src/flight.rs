@@ -131,6 +131,29 @@ pub struct FlightSetup {
     pub dry_mass_kg: f64,
     /// Aero database shared between runs (loaded once), when the plant needs one.
     pub database: Option<std::sync::Arc<plant::AeroDatabase>>,
+    /// Error of the onboard wind forecast against the plant's mean wind, for campaigns that
+    /// load each run's forecast from its own profile (identity: a perfect sounding).
+    pub forecast_error: ForecastError,
+}
+
+/// Error of the onboard wind forecast: the planner's forecast is the plant's mean wind
+/// profile scaled by `scale` and turned by `dir_deg` about the vertical
+/// ([`plant::environment::WindProfile::rotated`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForecastError {
+    /// Speed factor (1: exact).
+    pub scale: f64,
+    /// Direction error, deg from y towards z (0: exact).
+    pub dir_deg: f64,
+}
+
+impl Default for ForecastError {
+    fn default() -> Self {
+        Self {
+            scale: 1.0,
+            dir_deg: 0.0,
+        }
+    }
 }
 
 /// How a flight ended.

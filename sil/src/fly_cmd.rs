@@ -10,10 +10,21 @@ use crate::scenario::Scenario;
 use crate::setup::from_scenario;
 
 /// Which conic solver the flight software uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    clap::ValueEnum,
+    serde::Serialize,
+    serde::Deserialize,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum SolverChoice {
     /// Clarabel (std, heap): the reference backend.
+    #[default]
     Clarabel,
     /// The allocation-free interior-point solver that flies on the target.
     Embedded,

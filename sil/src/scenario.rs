@@ -311,7 +311,13 @@ impl Default for Guidance {
             // in the last seconds.
             terminal_vertical_thrust: true,
             aero_cone_enabled: true,
-            aero_cone_deg_kpa: g.aero_cone_deg_kpa,
+            // 85 deg kPa (8.5 deg at 10 kPa) rather than the paper set-up's 100: at 100 the
+            // plans of high-drag vehicles (C_D +10-20 %) ask for 9-10 deg off the airflow at
+            // 10 kPa on the 25 kN idle thrust, which the 10 deg gimbal cannot trim; the
+            // gimbal saturates for 30 s and the landing burn starts 150 m off the pad.
+            // Aero campaign (100 runs, seed 1): 93 % success at 100, 97 % at 75, 99 % at
+            // 85 and at 90 (docs/montecarlo.md).
+            aero_cone_deg_kpa: 85.0,
             aero_cone_min_deg: g.aero_cone_min_deg,
             aero_cone_max_deg: g.aero_cone_max_deg,
             wind_forecast: true,
@@ -792,6 +798,7 @@ mod tests {
         let mut expect = GuidanceSettings::paper_default();
         expect.pointing_max_rad = 80f64.to_radians();
         expect.aero_cone_enabled = true;
+        expect.aero_cone_deg_kpa = 85.0;
         expect.c_aero = fsw::guidance::CAeroMode::Adapted;
         expect.cd_table = CdTable::from_points(&[
             (0.8, 1.1568),

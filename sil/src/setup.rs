@@ -275,6 +275,7 @@ pub fn from_scenario(sc: &crate::scenario::Scenario) -> Result<ScenarioFlight, S
         target_velocity_mps: sc.target.velocity_mps,
         dry_mass_kg: sc.vehicle.dry_mass_kg,
         database,
+        forecast_error: crate::flight::ForecastError::default(),
     };
     Ok(ScenarioFlight { setup, guidance })
 }

@@ -134,6 +134,11 @@ fn draws_stay_in_their_ranges_and_streams_are_independent() {
             assert_eq!(x, at(col));
         }
         assert_eq!(s.plant.aero.cd_factor, f);
+        // Forecast error: drawn in its ranges and recorded in the setup the runner reads.
+        let (fs, fd) = (at("d_forecast_scale"), at("d_forecast_dir_deg"));
+        assert!((1.0 + cfg.forecast_scale_rel[0]..=1.0 + cfg.forecast_scale_rel[1]).contains(&fs));
+        assert!((cfg.forecast_dir_deg[0]..=cfg.forecast_dir_deg[1]).contains(&fd));
+        assert_eq!((s.forecast_error.scale, s.forecast_error.dir_deg), (fs, fd));
         cd.push(f);
         // The same run with only `aero` draws the same aero values.
         let only = CampaignSpec::new(200, 3, vec![Group::Aero], "default", &base);

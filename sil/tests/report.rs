@@ -45,6 +45,7 @@ fn short_setup() -> FlightSetup {
         target_velocity_mps: [-5.0, 0.0, 0.0],
         dry_mass_kg: 2750.0,
         database: None,
+        forecast_error: Default::default(),
     }
 }
 

@@ -44,6 +44,30 @@ pub enum WindProfile {
 }
 
 impl WindProfile {
+    /// The profile with every wind vector scaled by `scale` and turned by `dir_deg` about the
+    /// vertical (x), from y (east) towards z (north); the vertical component is scaled only.
+    pub fn rotated(&self, dir_deg: f64, scale: f64) -> WindProfile {
+        let (s, c) = dir_deg.to_radians().sin_cos();
+        let turn = |v: [f64; 3]| {
+            [
+                scale * v[0],
+                scale * (c * v[1] - s * v[2]),
+                scale * (s * v[1] + c * v[2]),
+            ]
+        };
+        let mut out = self.clone();
+        match &mut out {
+            WindProfile::None => {}
+            WindProfile::PowerLaw { ref_wind_mps, .. } => *ref_wind_mps = turn(*ref_wind_mps),
+            WindProfile::Table { points } => {
+                for pt in points.iter_mut() {
+                    pt.wind_mps = turn(pt.wind_mps);
+                }
+            }
+        }
+        out
+    }
+
     /// Mean wind at geometric altitude `alt_m`.
     pub fn at(&self, alt_m: f64) -> Vector3<f64> {
         match self {
@@ -185,6 +209,41 @@ impl Gust {
 #[allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rotated_profile_turns_and_scales_every_altitude() {
+        let law = WindProfile::PowerLaw {
+            ref_wind_mps: [0.0, 8.0, 0.0],
+            ref_alt_m: 10.0,
+            exponent: 1.0 / 7.0,
+            max_alt_m: 10_000.0,
+        };
+        let table = WindProfile::Table {
+            points: vec![
+                WindPoint {
+                    alt_m: 0.0,
+                    wind_mps: [0.5, 3.0, 0.0],
+                },
+                WindPoint {
+                    alt_m: 5000.0,
+                    wind_mps: [0.0, 20.0, 0.0],
+                },
+            ],
+        };
+        for p in [law, table] {
+            // A quarter turn from east (y) to north (z) at 1.5 times the speed.
+            let r = p.rotated(90.0, 1.5);
+            for h in [0.0, 5.0, 10.0, 800.0, 4000.0, 20_000.0] {
+                let (w, wr) = (p.at(h), r.at(h));
+                assert!((wr[0] - 1.5 * w[0]).abs() < 1e-12, "vertical at {h}");
+                assert!(
+                    wr[1].abs() < 1e-12 && (wr[2] - 1.5 * w[1]).abs() < 1e-12,
+                    "{h}"
+                );
+            }
+        }
+        assert_eq!(WindProfile::None.rotated(30.0, 2.0), WindProfile::None);
+    }
 
     #[test]
     fn local_power_law_equals_the_exact_profile() {

@@ -39,6 +39,8 @@ pub struct Base {
     /// `guidance.wind_forecast`: each run's planner gets that run's (dispersed) mean wind
     /// profile as its forecast, a perfect sounding; gusts and turbulence stay unknown.
     pub wind_forecast: bool,
+    /// The flight software's conic solver in every run.
+    pub solver: crate::fly_cmd::SolverChoice,
 }
 
 /// Builds the base in `mode` (`default` or `paper`) from the scenario file `scenario` (the
@@ -64,6 +66,7 @@ pub fn build(mode: &str, scenario: Option<&Path>, sets: &[String]) -> anyhow::Re
         guidance: flight.guidance,
         dispersions: sc.dispersions,
         wind_forecast: sc.guidance.wind_forecast,
+        solver: crate::fly_cmd::SolverChoice::default(),
     })
 }
 

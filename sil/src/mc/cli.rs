@@ -77,12 +77,17 @@ pub struct BaseOptions {
     /// Override the flight time limit of the base, s (short campaigns for tests and demos).
     #[arg(long)]
     pub t_max_s: Option<f64>,
+    /// Conic solver of the flight software in every run.
+    #[arg(long, value_enum, default_value = "clarabel")]
+    #[serde(default)]
+    pub solver: crate::fly_cmd::SolverChoice,
 }
 
 impl BaseOptions {
     /// Builds the base (setup, planner settings, the scenario's dispersion ranges).
     pub fn build_base(&self) -> anyhow::Result<base::Base> {
         let mut b = base::build(&self.name, self.scenario.as_deref(), &self.set)?;
+        b.solver = self.solver;
         if let Some(p) = &self.aerodb {
             b.setup = base::with_database(b.setup, p)?;
         }
@@ -118,6 +123,9 @@ impl BaseOptions {
         }
         if let Some(t) = self.t_max_s {
             s += &format!(" t_max_s={t}");
+        }
+        if self.solver != crate::fly_cmd::SolverChoice::Clarabel {
+            s += &format!(" solver={:?}", self.solver).to_lowercase();
         }
         s
     }
@@ -277,7 +285,7 @@ fn campaign(a: RunArgs, out: &mut dyn Write) -> anyhow::Result<()> {
     }
     let built = a.base.build_base()?;
     let mut spec = CampaignSpec::new(a.runs, a.seed, groups, &a.base.label(), &built.setup);
-    spec.base_fingerprint = super::fingerprint_with(&built.setup, &built.guidance);
+    spec.base_fingerprint = super::fingerprint_of(&built);
     spec.dispersions = built.dispersions.clone();
     if let Some(p) = &a.dispersions {
         spec.dispersions = read_dispersions(p)?;
@@ -375,8 +383,8 @@ fn replay(dir: &Path, k: u64, out: &mut dyn Write) -> anyhow::Result<()> {
     })?;
     let built = bfile.base.build_base()?;
     let fly = runner::fly_scvx_base(&built);
+    let fp = super::fingerprint_of(&built);
     let base_setup = built.setup;
-    let fp = super::fingerprint_with(&base_setup, &built.guidance);
     if fp != spec.base_fingerprint {
         bail!(
             "the base setup `{}` rebuilt today has fingerprint {fp}, the campaign was flown on {}: the code or the data changed",

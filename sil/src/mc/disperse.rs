@@ -88,7 +88,12 @@ impl Group {
         match self {
             Group::Aero => &["d_cd_factor", "d_cl_factor"],
             Group::Cp => &["d_xcp_factor"],
-            Group::Wind => &["d_wind_scale", "d_wind_dir_deg"],
+            Group::Wind => &[
+                "d_wind_scale",
+                "d_wind_dir_deg",
+                "d_forecast_scale",
+                "d_forecast_dir_deg",
+            ],
             Group::Gust => &["d_gust_mps", "d_gust_dir_deg", "d_gust_alt_m"],
             Group::Turbulence => &["d_turb_sigma_mps"],
             Group::Mass => &["d_initial_mass_kg", "d_dry_mass_kg"],
@@ -179,6 +184,12 @@ pub struct DispersionConfig {
     /// `wind`: direction the air moves to, deg from inertial y (east) towards z (north);
     /// rotates a base profile about the vertical. Default [0, 360].
     pub wind_dir_deg: Range,
+    /// `wind`: relative error of the onboard wind forecast's speed (the planner's forecast is
+    /// the run's mean profile scaled by `1 + x` and turned by `forecast_dir_deg`).
+    /// Default [-0.2, 0.2].
+    pub forecast_scale_rel: Range,
+    /// `wind`: direction error of the onboard wind forecast, deg. Default [-15, 15].
+    pub forecast_dir_deg: Range,
     /// `gust`: horizontal 1-cosine gust amplitude, m/s. Default [0, 15].
     pub gust_mps: Range,
     /// `gust`: gust direction, deg from y towards z. Default [0, 360].
@@ -246,6 +257,8 @@ impl Default for DispersionConfig {
             wind_speed_mps: [0.0, 10.0],
             wind_scale: [0.5, 1.5],
             wind_dir_deg: [0.0, 360.0],
+            forecast_scale_rel: [-0.2, 0.2],
+            forecast_dir_deg: [-15.0, 15.0],
             gust_mps: [0.0, 15.0],
             gust_dir_deg: [0.0, 360.0],
             gust_alt_m: [500.0, 10_000.0],
@@ -279,13 +292,15 @@ impl Default for DispersionConfig {
 /// Physically valid bounds of each range (both ends must lie inside): relative changes keep
 /// the dispersed quantity positive, speeds, noise levels and lengths are non-negative,
 /// probabilities are in [0, 1]; the engine errors stay inside the plant's limits.
-const LIMITS: [(&str, f64, f64); 30] = [
+const LIMITS: [(&str, f64, f64); 32] = [
     ("cd_rel", -0.99, 10.0),
     ("cl_rel", -1.0, 10.0),
     ("xcp_rel", -0.99, 1.0),
     ("wind_speed_mps", 0.0, 200.0),
     ("wind_scale", 0.0, 20.0),
     ("wind_dir_deg", -720.0, 720.0),
+    ("forecast_scale_rel", -1.0, 10.0),
+    ("forecast_dir_deg", -180.0, 180.0),
     ("gust_mps", 0.0, 200.0),
     ("gust_dir_deg", -720.0, 720.0),
     ("gust_alt_m", 0.0, 1e5),
@@ -313,7 +328,7 @@ const LIMITS: [(&str, f64, f64); 30] = [
 ];
 
 impl DispersionConfig {
-    fn ranges(&self) -> [Range; 30] {
+    fn ranges(&self) -> [Range; 32] {
         [
             self.cd_rel,
             self.cl_rel,
@@ -321,6 +336,8 @@ impl DispersionConfig {
             self.wind_speed_mps,
             self.wind_scale,
             self.wind_dir_deg,
+            self.forecast_scale_rel,
+            self.forecast_dir_deg,
             self.gust_mps,
             self.gust_dir_deg,
             self.gust_alt_m,
@@ -406,15 +423,6 @@ fn horizontal(speed: f64, dir_deg: f64) -> [f64; 3] {
     [0.0, speed * a.cos(), speed * a.sin()]
 }
 
-fn rotate_about_x(v: [f64; 3], dir_deg: f64, scale: f64) -> [f64; 3] {
-    let (s, c) = dir_deg.to_radians().sin_cos();
-    [
-        scale * v[0],
-        scale * (c * v[1] - s * v[2]),
-        scale * (s * v[1] + c * v[2]),
-    ]
-}
-
 /// Applies the draws of `groups` for the run seeded `run_seed` to `setup` (a copy of the base)
 /// and returns the drawn values in column order (see [`Group::columns`]).
 pub fn apply(
@@ -442,7 +450,7 @@ pub fn apply(
             Group::Wind => {
                 let dir = uniform(&mut r, cfg.wind_dir_deg);
                 let env = &mut p.environment;
-                let scale = match &mut env.wind {
+                let scale = match &env.wind {
                     WindProfile::None => {
                         let speed = uniform(&mut r, cfg.wind_speed_mps);
                         env.wind = WindProfile::PowerLaw {
@@ -453,20 +461,21 @@ pub fn apply(
                         };
                         speed
                     }
-                    WindProfile::PowerLaw { ref_wind_mps, .. } => {
+                    WindProfile::PowerLaw { .. } | WindProfile::Table { .. } => {
                         let scale = uniform(&mut r, cfg.wind_scale);
-                        *ref_wind_mps = rotate_about_x(*ref_wind_mps, dir, scale);
-                        scale
-                    }
-                    WindProfile::Table { points } => {
-                        let scale = uniform(&mut r, cfg.wind_scale);
-                        for pt in points.iter_mut() {
-                            pt.wind_mps = rotate_about_x(pt.wind_mps, dir, scale);
-                        }
+                        env.wind = env.wind.rotated(dir, scale);
                         scale
                     }
                 };
-                values.extend([scale, dir]);
+                // The forecast error comes last in the stream, so the truth draws above are
+                // those of campaigns without it.
+                let fc_scale = 1.0 + uniform(&mut r, cfg.forecast_scale_rel);
+                let fc_dir = uniform(&mut r, cfg.forecast_dir_deg);
+                setup.forecast_error = crate::flight::ForecastError {
+                    scale: fc_scale,
+                    dir_deg: fc_dir,
+                };
+                values.extend([scale, dir, fc_scale, fc_dir]);
             }
             Group::Gust => {
                 let amp = uniform(&mut r, cfg.gust_mps);

@@ -153,11 +153,21 @@ impl CampaignSpec {
     }
 }
 
-/// [`fingerprint`] of the base together with the planner's build-time settings (what the
-/// CLI records: a scenario's `[guidance]` table changes the flights too).
-pub fn fingerprint_with(base: &FlightSetup, guidance: &fsw::guidance::GuidanceSettings) -> String {
-    let mut h = fnv1a(0xcbf2_9ce4_8422_2325, fingerprint(base).as_bytes());
-    h = fnv1a(h, format!("{guidance:?}").as_bytes());
+/// [`fingerprint`] of the base setup together with the planner's build-time settings, whether
+/// each run's forecast is loaded from its own wind, and the solver (what the CLI records: a
+/// scenario's `[guidance]` table changes the flights too).
+pub fn fingerprint_of(base: &base::Base) -> String {
+    let mut h = fnv1a(0xcbf2_9ce4_8422_2325, fingerprint(&base.setup).as_bytes());
+    h = fnv1a(h, format!("{:?}", base.guidance).as_bytes());
+    h = fnv1a(
+        h,
+        if base.wind_forecast {
+            b"forecast"
+        } else {
+            b"fixed"
+        },
+    );
+    h = fnv1a(h, format!("{:?}", base.solver).as_bytes());
     format!("{h:016x}")
 }
 

@@ -21,6 +21,7 @@ use fsw::solver::ClarabelSolver;
 
 use super::{CampaignSpec, Shard};
 use crate::flight::{FlightRecord, FlightSetup, FlightSummary, Outcome};
+use crate::fly_cmd::{EmbeddedSolver, SolverChoice};
 
 /// How a campaign flies one setup.
 pub type FlyFn = dyn Fn(&FlightSetup) -> anyhow::Result<FlightRecord> + Send + Sync;
@@ -35,26 +36,42 @@ pub fn fly_scvx() -> Arc<FlyFn> {
     fly_scvx_forecasting(settings)
 }
 
-/// How a campaign on `base` flies: the base's planner settings, and with
-/// [`super::base::Base::wind_forecast`] each run's own mean wind profile as the forecast.
+/// How a campaign on `base` flies: the base's planner settings and solver, and with
+/// [`super::base::Base::wind_forecast`] each run's own mean wind profile (with the run's
+/// forecast error) as the forecast.
 pub fn fly_scvx_base(base: &super::base::Base) -> Arc<FlyFn> {
-    if base.wind_forecast {
-        fly_scvx_forecasting(base.guidance)
-    } else {
-        fly_scvx_with(base.guidance)
-    }
+    let (settings, forecast, solver) = (base.guidance, base.wind_forecast, base.solver);
+    Arc::new(move |setup: &FlightSetup| {
+        let mut s = settings;
+        if forecast {
+            s.wind = run_forecast(setup)?;
+        }
+        match solver {
+            SolverChoice::Clarabel => {
+                crate::flight::fly_built(setup, move || (Scvx::new(s), ClarabelSolver::default()))
+            }
+            SolverChoice::Embedded => {
+                crate::flight::fly_built(setup, move || (Scvx::new(s), EmbeddedSolver::new()))
+            }
+        }
+    })
 }
 
-/// [`fly_scvx_with`], the forecast replaced per run by the run's mean wind profile.
+/// The onboard forecast of one run: its mean wind profile with its forecast error
+/// ([`crate::flight::ForecastError`]) applied.
+fn run_forecast(setup: &FlightSetup) -> anyhow::Result<fsw::guidance::settings::WindTable> {
+    let err = setup.forecast_error;
+    let forecast = setup.plant.environment.wind.rotated(err.dir_deg, err.scale);
+    crate::scenario::wind_forecast(&forecast).ok_or_else(|| {
+        anyhow::anyhow!("plant.environment.wind: more points than the onboard forecast holds")
+    })
+}
+
+/// [`fly_scvx_with`] with each run's forecast from its own wind ([`run_forecast`]).
 pub fn fly_scvx_forecasting(settings: GuidanceSettings) -> Arc<FlyFn> {
     Arc::new(move |setup: &FlightSetup| {
         let mut s = settings;
-        s.wind =
-            crate::scenario::wind_forecast(&setup.plant.environment.wind).ok_or_else(|| {
-                anyhow::anyhow!(
-                    "plant.environment.wind: more points than the onboard forecast holds"
-                )
-            })?;
+        s.wind = run_forecast(setup)?;
         crate::flight::fly_built(setup, move || (Scvx::new(s), ClarabelSolver::default()))
     })
 }
