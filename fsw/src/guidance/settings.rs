@@ -14,16 +14,87 @@ pub const CD_TABLE_CAPACITY: usize = 16;
 /// Capacity of the onboard wind forecast ([`WindTable`]).
 pub const WIND_TABLE_CAPACITY: usize = 12;
 
+/// A fixed-capacity table of `D`-vector samples `y(x)` at `len` abscissae, the storage and
+/// lookup shared by [`WindTable`] and [`CdTable`]: linear between points, constant beyond
+/// the ends.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PointTable<const N: usize, const D: usize> {
+    x: [f64; N],
+    y: [[f64; D]; N],
+    len: usize,
+}
+
+impl<const N: usize, const D: usize> PointTable<N, D> {
+    const fn empty() -> Self {
+        Self {
+            x: [0.0; N],
+            y: [[0.0; D]; N],
+            len: 0,
+        }
+    }
+
+    /// `None` beyond the capacity.
+    fn from_points(points: &[(f64, [f64; D])]) -> Option<Self> {
+        if points.len() > N {
+            return None;
+        }
+        let mut t = Self::empty();
+        for ((x, y), &(px, py)) in t.x.iter_mut().zip(t.y.iter_mut()).zip(points) {
+            *x = px;
+            *y = py;
+        }
+        t.len = points.len();
+        Some(t)
+    }
+
+    /// The stored points (capacity-clamped).
+    fn points(&self) -> (&[f64], &[[f64; D]]) {
+        let n = self.len.min(N);
+        (&self.x[..n], &self.y[..n])
+    }
+
+    /// `true` when every abscissa is finite and they strictly increase.
+    fn strictly_increasing(&self) -> bool {
+        let (x, _) = self.points();
+        x.iter().all(|v| v.is_finite()) && x.windows(2).all(|w| w[0] < w[1])
+    }
+
+    /// Where `at` falls: before the first point, after the last, or inside the segment
+    /// `(x_a, x_b, y_a, y_b)`; `None` for an empty table.
+    fn locate(&self, at: f64) -> Option<Place<D>> {
+        let (x, y) = self.points();
+        let (&x0, &xn) = (x.first()?, x.last()?);
+        if at.is_nan() || at <= x0 {
+            return Some(Place::End(*y.first()?));
+        }
+        if at >= xn {
+            return Some(Place::End(*y.last()?));
+        }
+        let hi = x.partition_point(|&v| v <= at);
+        let lo = hi.wrapping_sub(1);
+        Some(Place::Inside(
+            *x.get(lo)?,
+            *x.get(hi)?,
+            *y.get(lo)?,
+            *y.get(hi)?,
+        ))
+    }
+}
+
+/// See [`PointTable::locate`].
+enum Place<const D: usize> {
+    /// Beyond an end: the end value.
+    End([f64; D]),
+    /// Between two points.
+    Inside(f64, f64, [f64; D], [f64; D]),
+}
+
 /// Onboard wind forecast: horizontal wind (inertial y east, z north, m/s) against geometric
 /// altitude, linear between points and constant beyond the ends; no points means still air.
 /// It plays the part of a day-of-flight wind sounding: guidance computes drag (and the
 /// aerodynamic cone's axis) from the airspeed `v - w(h)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct WindTable {
-    alt_m: [f64; WIND_TABLE_CAPACITY],
-    wind_mps: [[f64; 2]; WIND_TABLE_CAPACITY],
-    len: usize,
-}
+pub struct WindTable(PointTable<WIND_TABLE_CAPACITY, 2>);
 
 impl Default for WindTable {
     fn default() -> Self {
@@ -34,87 +105,61 @@ impl Default for WindTable {
 impl WindTable {
     /// No wind.
     pub const fn still_air() -> Self {
-        Self {
-            alt_m: [0.0; WIND_TABLE_CAPACITY],
-            wind_mps: [[0.0; 2]; WIND_TABLE_CAPACITY],
-            len: 0,
-        }
+        Self(PointTable::empty())
     }
 
     /// Builds a table from `(alt_m, [east, north])` points; `None` beyond
     /// [`WIND_TABLE_CAPACITY`]. Ordering and values are checked by [`WindTable::validate`].
     pub fn from_points(points: &[(f64, [f64; 2])]) -> Option<Self> {
-        if points.len() > WIND_TABLE_CAPACITY {
-            return None;
-        }
-        let mut t = Self::still_air();
-        for (i, &(h, w)) in points.iter().enumerate() {
-            t.alt_m[i] = h;
-            t.wind_mps[i] = w;
-        }
-        t.len = points.len();
-        Some(t)
+        PointTable::from_points(points).map(Self)
     }
 
     /// Number of points.
     pub const fn len(&self) -> usize {
-        self.len
+        self.0.len
     }
 
     /// `true` for still air.
     pub const fn is_empty(&self) -> bool {
-        self.len == 0
+        self.0.len == 0
     }
 
     /// Altitudes strictly increasing, winds finite and below 200 m/s.
     pub fn validate(&self) -> Result<(), SettingsError> {
-        if self.len > WIND_TABLE_CAPACITY {
+        if self.0.len > WIND_TABLE_CAPACITY {
             return Err(SettingsError::new("wind", "at most 12 points"));
         }
-        for i in 0..self.len {
-            let (h, w) = (self.alt_m[i], self.wind_mps[i]);
-            if !h.is_finite() || (i > 0 && h <= self.alt_m[i - 1]) {
-                return Err(SettingsError::new(
-                    "wind.alt_m",
-                    "must be finite and strictly increasing",
-                ));
-            }
-            if !w.iter().all(|c| c.is_finite() && c.abs() < 200.0) {
-                return Err(SettingsError::new("wind.wind_mps", "must be below 200 m/s"));
-            }
+        if !self.0.strictly_increasing() {
+            return Err(SettingsError::new(
+                "wind.alt_m",
+                "must be finite and strictly increasing",
+            ));
+        }
+        let (_, w) = self.0.points();
+        if !w.iter().flatten().all(|c| c.is_finite() && c.abs() < 200.0) {
+            return Err(SettingsError::new("wind.wind_mps", "must be below 200 m/s"));
         }
         Ok(())
     }
 
     /// Wind (inertial, x up: always 0) and its altitude derivative, 1/s, at `alt_m`.
     pub fn at(&self, alt_m: f64) -> ([f64; 3], [f64; 3]) {
-        let n = self.len.min(WIND_TABLE_CAPACITY);
-        if n == 0 {
-            return ([0.0; 3], [0.0; 3]);
+        match self.0.locate(alt_m) {
+            None => ([0.0; 3], [0.0; 3]),
+            Some(Place::End(w)) => ([0.0, w[0], w[1]], [0.0; 3]),
+            Some(Place::Inside(h0, h1, w0, w1)) => {
+                let f = (alt_m - h0) / (h1 - h0);
+                let d = |k: usize| (w1[k] - w0[k]) / (h1 - h0);
+                (
+                    [
+                        0.0,
+                        w0[0] + f * (w1[0] - w0[0]),
+                        w0[1] + f * (w1[1] - w0[1]),
+                    ],
+                    [0.0, d(0), d(1)],
+                )
+            }
         }
-        let (alt, w) = (&self.alt_m[..n], &self.wind_mps[..n]);
-        let (first, last) = (w[0], w[n - 1]);
-        if !(alt_m > alt[0]) {
-            return ([0.0, first[0], first[1]], [0.0; 3]);
-        }
-        if alt_m >= alt[n - 1] {
-            return ([0.0, last[0], last[1]], [0.0; 3]);
-        }
-        let mut i = 0;
-        while i + 2 < n && alt_m >= alt[i + 1] {
-            i += 1;
-        }
-        let (h0, h1) = (alt[i], alt[i + 1]);
-        let f = (alt_m - h0) / (h1 - h0);
-        let d = |k: usize| (w[i + 1][k] - w[i][k]) / (h1 - h0);
-        (
-            [
-                0.0,
-                w[i][0] + f * (w[i + 1][0] - w[i][0]),
-                w[i][1] + f * (w[i + 1][1] - w[i][1]),
-            ],
-            [0.0, d(0), d(1)],
-        )
     }
 }
 
@@ -156,11 +201,7 @@ pub enum CAeroMode {
 /// A small `C_D(Mach)` table at alpha = 180 deg (onboard copy of the aero database),
 /// interpolated linearly in Mach and clamped at its ends.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CdTable {
-    mach: [f64; CD_TABLE_CAPACITY],
-    cd: [f64; CD_TABLE_CAPACITY],
-    len: usize,
-}
+pub struct CdTable(PointTable<CD_TABLE_CAPACITY, 1>);
 
 impl Default for CdTable {
     fn default() -> Self {
@@ -171,11 +212,7 @@ impl Default for CdTable {
 impl CdTable {
     /// A table with no points (invalid for [`CAeroMode::Adapted`]).
     pub const fn empty() -> Self {
-        Self {
-            mach: [0.0; CD_TABLE_CAPACITY],
-            cd: [0.0; CD_TABLE_CAPACITY],
-            len: 0,
-        }
+        Self(PointTable::empty())
     }
 
     /// Builds a table from `(mach, cd)` points; `None` when there are more points than
@@ -184,66 +221,53 @@ impl CdTable {
         if points.len() > CD_TABLE_CAPACITY {
             return None;
         }
-        let mut t = Self::empty();
-        for (i, &(m, c)) in points.iter().enumerate() {
-            t.mach[i] = m;
-            t.cd[i] = c;
+        let mut pts = [(0.0, [0.0]); CD_TABLE_CAPACITY];
+        for (p, &(m, c)) in pts.iter_mut().zip(points) {
+            *p = (m, [c]);
         }
-        t.len = points.len();
-        Some(t)
+        PointTable::from_points(pts.get(..points.len())?).map(Self)
     }
 
     /// Number of points.
     pub const fn len(&self) -> usize {
-        self.len
+        self.0.len
     }
 
     /// `true` when the table holds no point.
     pub const fn is_empty(&self) -> bool {
-        self.len == 0
+        self.0.len == 0
     }
 
     /// Mach numbers strictly increasing and non-negative, coefficients finite and positive.
     pub fn validate(&self) -> Result<(), SettingsError> {
-        if self.len == 0 || self.len > CD_TABLE_CAPACITY {
+        if self.0.len == 0 || self.0.len > CD_TABLE_CAPACITY {
             return Err(SettingsError::new("cd_table", "needs 1 to 16 points"));
         }
-        for i in 0..self.len {
-            let (m, c) = (self.mach[i], self.cd[i]);
-            if !(m.is_finite() && m >= 0.0) {
-                return Err(SettingsError::new(
-                    "cd_table.mach",
-                    "must be finite and >= 0",
-                ));
-            }
-            if !(c.is_finite() && c > 0.0 && c < 100.0) {
-                return Err(SettingsError::new("cd_table.cd", "must be in (0, 100)"));
-            }
-            if i > 0 && m <= self.mach[i - 1] {
-                return Err(SettingsError::new(
-                    "cd_table.mach",
-                    "must be strictly increasing",
-                ));
-            }
+        let (mach, cd) = self.0.points();
+        if !mach.iter().all(|m| m.is_finite() && *m >= 0.0) {
+            return Err(SettingsError::new(
+                "cd_table.mach",
+                "must be finite and >= 0",
+            ));
+        }
+        if !cd.iter().all(|[c]| c.is_finite() && *c > 0.0 && *c < 100.0) {
+            return Err(SettingsError::new("cd_table.cd", "must be in (0, 100)"));
+        }
+        if !self.0.strictly_increasing() {
+            return Err(SettingsError::new(
+                "cd_table.mach",
+                "must be strictly increasing",
+            ));
         }
         Ok(())
     }
 
     /// `C_D` at `mach`, linear between points, clamped outside; `None` for an empty table.
     pub fn eval(&self, mach: f64) -> Option<f64> {
-        let n = self.len.min(CD_TABLE_CAPACITY);
-        let (ms, cs) = (self.mach.get(..n)?, self.cd.get(..n)?);
-        let (first, last) = (*ms.first()?, *ms.last()?);
-        if mach.is_nan() || mach <= first {
-            return cs.first().copied();
-        }
-        if mach >= last {
-            return cs.last().copied();
-        }
-        let hi = ms.partition_point(|&m| m <= mach);
-        let (m0, m1) = (*ms.get(hi.wrapping_sub(1))?, *ms.get(hi)?);
-        let (c0, c1) = (*cs.get(hi.wrapping_sub(1))?, *cs.get(hi)?);
-        Some(c0 + (c1 - c0) * (mach - m0) / (m1 - m0))
+        Some(match self.0.locate(mach)? {
+            Place::End([c]) => c,
+            Place::Inside(m0, m1, [c0], [c1]) => c0 + (c1 - c0) * (mach - m0) / (m1 - m0),
+        })
     }
 }
 
