@@ -103,6 +103,39 @@ fn shard_parsing() {
     );
 }
 
+/// The planner's forecast is the run's own mean wind with the run's forecast error: the
+/// power law sampled, scaled and turned (here 1.25 times, a quarter turn east -> north).
+#[test]
+fn the_forecast_carries_the_runs_forecast_error() {
+    let mut setup = short_base();
+    setup.plant.environment.wind = plant::environment::WindProfile::PowerLaw {
+        ref_wind_mps: [0.0, 6.0, 0.0],
+        ref_alt_m: 10.0,
+        exponent: 1.0 / 7.0,
+        max_alt_m: 10_000.0,
+    };
+    let exact = mc::runner::run_forecast(&setup).unwrap();
+    setup.forecast_error = sil::flight::ForecastError {
+        scale: 1.25,
+        dir_deg: 90.0,
+    };
+    let wrong = mc::runner::run_forecast(&setup).unwrap();
+    // Altitudes the forecast samples (10 m times powers of 2.5), and one above 10 km.
+    for h in [10.0, 25.0, 156.25, 12_000.0] {
+        let (w, _) = exact.at(h);
+        let (f, _) = wrong.at(h);
+        let truth = setup.plant.environment.wind.at(h);
+        assert!(
+            (w[1] - truth[1]).abs() < 1e-9 && w[2].abs() < 1e-12,
+            "exact at {h}"
+        );
+        assert!(
+            f[1].abs() < 1e-9 && (f[2] - 1.25 * w[1]).abs() < 1e-9,
+            "error at {h}: {f:?}"
+        );
+    }
+}
+
 #[test]
 fn draws_stay_in_their_ranges_and_streams_are_independent() {
     let base = short_base();

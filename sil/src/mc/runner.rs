@@ -59,7 +59,7 @@ pub fn fly_scvx_base(base: &super::base::Base) -> Arc<FlyFn> {
 
 /// The onboard forecast of one run: its mean wind profile with its forecast error
 /// ([`crate::flight::ForecastError`]) applied.
-fn run_forecast(setup: &FlightSetup) -> anyhow::Result<fsw::guidance::settings::WindTable> {
+pub fn run_forecast(setup: &FlightSetup) -> anyhow::Result<fsw::guidance::settings::WindTable> {
     let err = setup.forecast_error;
     let forecast = setup.plant.environment.wind.rotated(err.dir_deg, err.scale);
     crate::scenario::wind_forecast(&forecast).ok_or_else(|| {
