@@ -30,4 +30,5 @@ fn main() {
         "{:.3} ms per solve, {it} iterations",
         t0.elapsed().as_secs_f64() * 1e3 / reps as f64
     );
+    println!("{:?}", e.requirement());
 }

@@ -1,27 +1,53 @@
 //! Sparse LDLᵀ of a quasi-definite matrix (upper triangle, CSC, already permuted).
 //!
-//! Up-looking factorisation on a fixed elimination tree: [`etree`] runs once at setup and
-//! gives the column counts of `L`; [`factor`] refills `L` and `D` each interior-point
-//! iteration without pivoting. Dynamic regularisation replaces a pivot whose sign is wrong
-//! or whose magnitude is below `eps` by `sign · delta`, as quasi-definite solvers do.
+//! `L` is stored **by rows** (unit lower triangular, row `k` holds the columns `j < k` of its
+//! nonzeros in ascending order). [`row_pattern`] runs once at setup: it walks the elimination
+//! tree to find each row's pattern, so the numeric work needs no tree, no marks and no
+//! stacks. [`factor`] is the up-looking (row-by-row) factorisation in dot-product form: row
+//! `k` of `L` is `L[k, c] d_c = K[c, k] − Σ_j L[k, j] d_j L[c, j]` over the pattern of row
+//! `c`, which is a subset of the pattern of row `k`, so each entry is one short gather-dot
+//! over contiguous memory. Dynamic regularisation replaces a pivot whose sign is wrong or
+//! whose magnitude is below `eps` by `sign · delta`, as quasi-definite solvers do.
+//!
+//! The triangular solves read the right-hand side through the ordering and write the
+//! solution back through it ([`solve_perm`]), so no separate gather/scatter pass is needed.
 
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 const NONE: u32 = u32::MAX;
 
-/// Elimination tree and column counts of `L`. Returns `nnz(L)`, or `None` if the pattern is
-/// not upper triangular.
+/// `Σ_t val[t] · y[idx[t]]` with four independent accumulators (the sums of the factor and
+/// the forward solve are short and latency-bound with one). Fixed order, so deterministic.
+#[inline(always)]
+fn sparse_dot(idx: &[u32], val: &[f64], y: &[f64]) -> f64 {
+    let n = idx.len().min(val.len());
+    let (idx, val) = (&idx[..n], &val[..n]);
+    let mut acc = [0.0f64; 4];
+    let mut ic = idx.chunks_exact(4);
+    let mut vc = val.chunks_exact(4);
+    for (i, v) in (&mut ic).zip(&mut vc) {
+        acc[0] += v[0] * y[i[0] as usize];
+        acc[1] += v[1] * y[i[1] as usize];
+        acc[2] += v[2] * y[i[2] as usize];
+        acc[3] += v[3] * y[i[3] as usize];
+    }
+    for (&i, &v) in ic.remainder().iter().zip(vc.remainder()) {
+        acc[0] += v * y[i as usize];
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
+}
+
+/// Elimination tree of the permuted upper pattern. Returns false if the pattern is not upper
+/// triangular.
 pub(crate) fn etree(
     dim: usize,
     colptr: &[u32],
     rowidx: &[u32],
     work: &mut [u32],
-    lnz: &mut [u32],
     parent: &mut [u32],
-) -> Option<usize> {
+) -> bool {
     for i in 0..dim {
         work[i] = NONE;
-        lnz[i] = 0;
         parent[i] = NONE;
     }
     for j in 0..dim {
@@ -29,38 +55,81 @@ pub(crate) fn etree(
         for &i in &rowidx[colptr[j] as usize..colptr[j + 1] as usize] {
             let mut i = i as usize;
             if i > j {
-                return None;
+                return false;
             }
             while work[i] != j as u32 {
                 if parent[i] == NONE {
                     parent[i] = j as u32;
                 }
-                lnz[i] += 1;
                 work[i] = j as u32;
                 i = parent[i] as usize;
             }
         }
     }
-    Some(lnz[..dim].iter().map(|&c| c as usize).sum())
+    true
 }
 
-/// Workspace of [`factor`].
-pub(crate) struct FactorWork<'a> {
-    /// Dense accumulator, `dim`.
-    pub y: &'a mut [f64],
-    /// Marker, `dim`.
-    pub mark: &'a mut [u32],
-    /// Row pattern, `dim`.
-    pub yidx: &'a mut [u32],
-    /// Elimination stack, `dim`.
-    pub elim: &'a mut [u32],
-    /// Next free slot per column, `dim`.
-    pub next: &'a mut [u32],
+/// Row counts of `L` into `lp[1..]` and their prefix sums (`lp[0] = 0`), from the etree.
+/// Returns `nnz(L)`.
+pub(crate) fn row_counts(
+    dim: usize,
+    colptr: &[u32],
+    rowidx: &[u32],
+    parent: &[u32],
+    work: &mut [u32],
+    lp: &mut [u32],
+) -> usize {
+    work[..dim].fill(NONE);
+    lp[0] = 0;
+    for k in 0..dim {
+        work[k] = k as u32;
+        let mut cnt = 0u32;
+        for &i in &rowidx[colptr[k] as usize..colptr[k + 1] as usize] {
+            let mut i = i as usize;
+            while i < k && work[i] != k as u32 {
+                work[i] = k as u32;
+                cnt += 1;
+                i = parent[i] as usize;
+            }
+        }
+        lp[k + 1] = lp[k] + cnt;
+    }
+    lp[dim] as usize
 }
 
-/// Numeric factorisation `K = L D Lᵀ` (unit lower `L` stored by columns in `lp`/`li`/`lx`).
+/// Fills `li` with the row patterns of `L` (ascending within each row); `lp` from
+/// [`row_counts`].
+pub(crate) fn row_pattern(
+    dim: usize,
+    colptr: &[u32],
+    rowidx: &[u32],
+    parent: &[u32],
+    work: &mut [u32],
+    lp: &[u32],
+    li: &mut [u32],
+) {
+    work[..dim].fill(NONE);
+    for k in 0..dim {
+        work[k] = k as u32;
+        let (a, b) = (lp[k] as usize, lp[k + 1] as usize);
+        let mut q = a;
+        for &i in &rowidx[colptr[k] as usize..colptr[k + 1] as usize] {
+            let mut i = i as usize;
+            while i < k && work[i] != k as u32 && q < b {
+                work[i] = k as u32;
+                li[q] = i as u32;
+                q += 1;
+                i = parent[i] as usize;
+            }
+        }
+        li[a..b].sort_unstable();
+    }
+}
+
+/// Numeric factorisation `K = L D Lᵀ` (`L` by rows in `lp`/`li`/`lx`, `dinv = D⁻¹`).
 ///
-/// Row `k` is primal (sign +1) when `perm[k] < n`, else dual (sign −1). Returns the number of dynamically
+/// Row `k` is primal (sign +1) when `perm[k] < n`, else dual (sign −1). `y` is a zeroed
+/// scratch vector of length `dim` and is left zeroed. Returns the number of dynamically
 /// regularised pivots, or `None` if a pivot is not finite.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn factor(
@@ -68,69 +137,47 @@ pub(crate) fn factor(
     kp: &[u32],
     ki: &[u32],
     kx: &[f64],
-    parent: &[u32],
     lp: &[u32],
-    li: &mut [u32],
+    li: &[u32],
     lx: &mut [f64],
     dinv: &mut [f64],
     perm: &[u32],
     n: usize,
     eps: f64,
     delta: f64,
-    w: &mut FactorWork<'_>,
+    y: &mut [f64],
 ) -> Option<usize> {
     let mut nreg = 0usize;
-    for i in 0..dim {
-        w.mark[i] = 0;
-        w.y[i] = 0.0;
-        w.next[i] = lp[i];
-    }
+    let dim = dim
+        .min(dinv.len())
+        .min(y.len())
+        .min(kp.len().saturating_sub(1))
+        .min(lp.len().saturating_sub(1));
+    y[..dim].fill(0.0);
     for k in 0..dim {
-        let mut nnzy = 0usize;
         let mut dk = 0.0;
         for p in kp[k] as usize..kp[k + 1] as usize {
             let b = ki[p] as usize;
             if b == k {
                 dk += kx[p];
-                continue;
-            }
-            w.y[b] += kx[p];
-            if w.mark[b] == 0 {
-                w.mark[b] = 1;
-                w.elim[0] = b as u32;
-                let mut ne = 1usize;
-                let mut nxt = parent[b];
-                while nxt != NONE && (nxt as usize) < k {
-                    let nu = nxt as usize;
-                    if w.mark[nu] == 1 {
-                        break;
-                    }
-                    w.mark[nu] = 1;
-                    w.elim[ne] = nxt;
-                    ne += 1;
-                    nxt = parent[nu];
-                }
-                while ne > 0 {
-                    ne -= 1;
-                    w.yidx[nnzy] = w.elim[ne];
-                    nnzy += 1;
-                }
+            } else if let Some(v) = y.get_mut(b) {
+                *v += kx[p];
             }
         }
-        for t in (0..nnzy).rev() {
-            let c = w.yidx[t] as usize;
-            let slot = w.next[c] as usize;
-            let yc = w.y[c];
-            for j in lp[c] as usize..slot {
-                w.y[li[j] as usize] -= lx[j] * yc;
-            }
-            li[slot] = k as u32;
-            let l = yc * dinv[c];
-            lx[slot] = l;
-            dk -= yc * l;
-            w.next[c] += 1;
-            w.y[c] = 0.0;
-            w.mark[c] = 0;
+        let (a, b) = (lp[k] as usize, lp[k + 1] as usize);
+        let (done, rest) = lx.split_at_mut(a);
+        let row = &mut rest[..b - a];
+        for (q, &c) in li[a..b].iter().enumerate() {
+            let c = c as usize;
+            let (ca, cb) = (lp[c] as usize, lp[c + 1] as usize);
+            let s = y[c] - sparse_dot(&li[ca..cb], &done[ca..cb], y);
+            y[c] = s;
+            let l = s * dinv[c];
+            row[q] = l;
+            dk -= s * l;
+        }
+        for &c in &li[a..b] {
+            y[c as usize] = 0.0;
         }
         let sg = if (perm[k] as usize) < n { 1.0 } else { -1.0 };
         if !(dk * sg > eps) {
@@ -145,30 +192,57 @@ pub(crate) fn factor(
     Some(nreg)
 }
 
-/// Solves `L D Lᵀ x = b` in place.
+/// Solves `L D Lᵀ x = b` in place (permuted order).
 pub(crate) fn solve(dim: usize, lp: &[u32], li: &[u32], lx: &[f64], dinv: &[f64], x: &mut [f64]) {
     let dim = dim
         .min(x.len())
         .min(dinv.len())
         .min(lp.len().saturating_sub(1));
     for i in 0..dim {
-        let xi = x[i];
         let (a, b) = (lp[i] as usize, lp[i + 1] as usize);
-        for (&r, &l) in li[a..b].iter().zip(&lx[a..b]) {
-            x[r as usize] -= l * xi;
-        }
+        x[i] -= sparse_dot(&li[a..b], &lx[a..b], x);
     }
+    backward(dim, lp, li, lx, dinv, x);
+}
+
+/// `x ← L⁻ᵀ D⁻¹ x`.
+fn backward(dim: usize, lp: &[u32], li: &[u32], lx: &[f64], dinv: &[f64], x: &mut [f64]) {
     for (v, d) in x[..dim].iter_mut().zip(&dinv[..dim]) {
         *v *= d;
     }
     for i in (0..dim).rev() {
         let (a, b) = (lp[i] as usize, lp[i + 1] as usize);
-        let mut acc = 0.0;
-        for (&r, &l) in li[a..b].iter().zip(&lx[a..b]) {
-            acc += l * x[r as usize];
+        let xi = x[i];
+        for (&j, &l) in li[a..b].iter().zip(&lx[a..b]) {
+            x[j as usize] -= l * xi;
         }
-        x[i] -= acc;
     }
+}
+
+/// Solves `L D Lᵀ x = P b` with `(P b)[k] = b[perm[k]]`: `b` in the original order, `x`
+/// (length `dim`) in the permuted order.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn solve_perm(
+    dim: usize,
+    lp: &[u32],
+    li: &[u32],
+    lx: &[f64],
+    dinv: &[f64],
+    perm: &[u32],
+    b: &[f64],
+    x: &mut [f64],
+) {
+    let dim = dim
+        .min(x.len())
+        .min(dinv.len())
+        .min(perm.len())
+        .min(lp.len().saturating_sub(1));
+    for i in 0..dim {
+        let (a, e) = (lp[i] as usize, lp[i + 1] as usize);
+        let bi = b.get(perm[i] as usize).copied().unwrap_or(0.0);
+        x[i] = bi - sparse_dot(&li[a..e], &lx[a..e], x);
+    }
+    backward(dim, lp, li, lx, dinv, x);
 }
 
 /// `y = K x` for symmetric `K` given by its upper triangle.
@@ -194,7 +268,34 @@ pub(crate) fn sym_mul(dim: usize, kp: &[u32], ki: &[u32], kx: &[f64], x: &[f64],
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
+    extern crate std;
     use super::*;
+    use std::{vec, vec::Vec};
+
+    /// Symbolic + numeric factorisation of an upper CSC pattern; returns (lp, li, lx, dinv).
+    fn ldl(
+        kp: &[u32],
+        ki: &[u32],
+        kx: &[f64],
+        perm: &[u32],
+        n: usize,
+    ) -> (Vec<u32>, Vec<u32>, Vec<f64>, Vec<f64>) {
+        let dim = kp.len() - 1;
+        let (mut work, mut parent) = (vec![0u32; dim], vec![0u32; dim]);
+        assert!(etree(dim, kp, ki, &mut work, &mut parent));
+        let mut lp = vec![0u32; dim + 1];
+        let nnzl = row_counts(dim, kp, ki, &parent, &mut work, &mut lp);
+        let mut li = vec![0u32; nnzl];
+        row_pattern(dim, kp, ki, &parent, &mut work, &lp, &mut li);
+        let (mut lx, mut dinv, mut y) = (vec![0.0; nnzl], vec![0.0; dim], vec![0.0; dim]);
+        let nreg = factor(
+            dim, kp, ki, kx, &lp, &li, &mut lx, &mut dinv, perm, n, 1e-13, 1e-7, &mut y,
+        )
+        .unwrap();
+        assert_eq!(nreg, 0);
+        assert!(y.iter().all(|&v| v == 0.0));
+        (lp, li, lx, dinv)
+    }
 
     #[test]
     fn factors_quasi_definite_matrix() {
@@ -202,39 +303,60 @@ mod tests {
         let kp = [0u32, 1, 3, 5];
         let ki = [0u32, 0, 1, 0, 2];
         let kx = [4.0, 1.0, 3.0, 2.0, -5.0];
-        let dim = 3;
-        let (mut work, mut lnz, mut parent) = ([0u32; 3], [0u32; 3], [0u32; 3]);
-        let nnzl = etree(dim, &kp, &ki, &mut work, &mut lnz, &mut parent).unwrap();
-        let mut lp = [0u32; 4];
-        for i in 0..dim {
-            lp[i + 1] = lp[i] + lnz[i];
-        }
-        assert_eq!(nnzl, lp[3] as usize);
-        let (mut li, mut lx) = ([0u32; 3], [0.0; 3]);
-        let mut dinv = [0.0; 3];
-        let (mut y, mut mark, mut yidx, mut elim, mut next) =
-            ([0.0; 3], [0u32; 3], [0u32; 3], [0u32; 3], [0u32; 3]);
-        let mut fw = FactorWork {
-            y: &mut y,
-            mark: &mut mark,
-            yidx: &mut yidx,
-            elim: &mut elim,
-            next: &mut next,
-        };
         let perm = [0u32, 1, 2];
-        let nreg = factor(
-            dim, &kp, &ki, &kx, &parent, &lp, &mut li, &mut lx, &mut dinv, &perm, 2, 1e-13, 1e-7,
-            &mut fw,
-        )
-        .unwrap();
-        assert_eq!(nreg, 0);
+        let (lp, li, lx, dinv) = ldl(&kp, &ki, &kx, &perm, 2);
+        // Hand-checked: l10 = 1/4, d1 = 3 − 1/4 = 11/4; l20 = 1/2, l21 = (0 − ½·1)/(11/4)·…
+        assert_eq!(lp, vec![0, 0, 1, 3]);
+        assert_eq!(li, vec![0, 0, 1]);
+        assert!((lx[0] - 0.25).abs() < 1e-15);
+        assert!((1.0 / dinv[1] - 2.75).abs() < 1e-15);
+        let l21 = (0.0 - 0.5 * 4.0 * 0.25) / 2.75;
+        assert!((lx[2] - l21).abs() < 1e-15);
+        let d2 = -5.0 - 0.25 * 4.0 - l21 * l21 * 2.75;
+        assert!((1.0 / dinv[2] - d2).abs() < 1e-13);
         let b = [1.0, 2.0, 3.0];
         let mut x = b;
-        solve(dim, &lp, &li, &lx, &dinv, &mut x);
+        solve(3, &lp, &li, &lx, &dinv, &mut x);
         let mut kx_ = [0.0; 3];
-        sym_mul(dim, &kp, &ki, &kx, &x, &mut kx_);
+        sym_mul(3, &kp, &ki, &kx, &x, &mut kx_);
         for i in 0..3 {
             assert!((kx_[i] - b[i]).abs() < 1e-12, "{kx_:?}");
+        }
+    }
+
+    #[test]
+    fn permuted_solve_matches_plain_solve_on_arrow_matrix() {
+        // Arrow matrix: diagonal 4..., last row/column all ones; dual last pivot.
+        let dim = 6;
+        let mut kp = vec![0u32];
+        let (mut ki, mut kx) = (Vec::new(), Vec::new());
+        for j in 0..dim {
+            if j == dim - 1 {
+                for i in 0..dim - 1 {
+                    ki.push(i as u32);
+                    kx.push(1.0);
+                }
+                ki.push(j as u32);
+                kx.push(-3.0);
+            } else {
+                ki.push(j as u32);
+                kx.push(4.0 + j as f64);
+            }
+            kp.push(ki.len() as u32);
+        }
+        let perm: Vec<u32> = vec![3, 0, 4, 1, 2, 5];
+        let (lp, li, lx, dinv) = ldl(&kp, &ki, &kx, &perm, 5);
+        assert_eq!(lp[dim] as usize, dim - 1);
+        let b = [1.0, -2.0, 0.5, 3.0, 0.0, 7.0];
+        let mut x = vec![0.0; dim];
+        solve_perm(dim, &lp, &li, &lx, &dinv, &perm, &b, &mut x);
+        let mut pb: Vec<f64> = perm.iter().map(|&p| b[p as usize]).collect();
+        solve(dim, &lp, &li, &lx, &dinv, &mut pb);
+        assert_eq!(x, pb);
+        let mut kx_ = vec![0.0; dim];
+        sym_mul(dim, &kp, &ki, &kx, &x, &mut kx_);
+        for k in 0..dim {
+            assert!((kx_[k] - b[perm[k] as usize]).abs() < 1e-12);
         }
     }
 }

@@ -384,6 +384,10 @@ pub struct Requirement {
     pub nnz_kkt: usize,
     /// Stored entries of the factor `L`.
     pub nnz_l: usize,
+    /// Multiply-adds of one numeric factorisation (`Σ_k Σ_{c ∈ row k} (|row c| + 1)`).
+    pub factor_flops: usize,
+    /// Longest row of `L`.
+    pub max_row_l: usize,
 }
 
 impl Requirement {
@@ -455,6 +459,8 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
                 u32_setup_len: 0,
                 nnz_kkt: 0,
                 nnz_l: 0,
+                factor_flops: 0,
+                max_row_l: 0,
             },
         }
     }
@@ -498,7 +504,7 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
             });
         }
         let mut iw = IWs::carve(&mut self.ibuf, &lay);
-        let peak = build_symbolic(problem, &lay, &mut iw)?;
+        let (peak, flops, max_row) = build_symbolic(problem, &lay, &mut iw)?;
         let nnz_l = iw.lp[dim] as usize;
         let mut lay = lay;
         lay.nnz_l = nnz_l;
@@ -509,7 +515,11 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
             u32_setup_len: ifix + peak,
             nnz_kkt: lay.nnz_k,
             nnz_l,
+            factor_flops: 0,
+            max_row_l: 0,
         };
+        self.req.factor_flops = flops;
+        self.req.max_row_l = max_row;
         if ifix + nnz_l > I {
             return Err(ProblemError::WorkspaceTooSmall {
                 needed: 4 * (ifix + nnz_l),
@@ -582,6 +592,7 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
             cscale,
             normb: norm_inf(problem.b),
             normq: norm_inf(problem.c),
+            nreg: 0,
         };
         let out = st.run(&mut fw, &mut iw, li);
         // Back to the original variables: x = D x̂, s = E⁻¹ ŝ, z = E ẑ / c.
@@ -734,12 +745,13 @@ fn pattern_hash(p: &ConicProblem<'_>) -> u64 {
 }
 
 /// Builds the permuted KKT pattern, the value maps, the ordering and the elimination tree.
-/// Returns the peak scratch use (u32 entries past the fixed part).
+/// Returns the peak scratch use (u32 entries past the fixed part), the factorisation's
+/// multiply-adds and the longest row of `L`.
 fn build_symbolic(
     p: &ConicProblem<'_>,
     lay: &Layout,
     iw: &mut IWs<'_>,
-) -> Result<usize, ProblemError> {
+) -> Result<(usize, usize, usize), ProblemError> {
     let (n, m, dim) = (lay.n, lay.m, lay.dim);
     // Cone table and pattern copies.
     let mut row = 0usize;
@@ -887,17 +899,53 @@ fn build_symbolic(
     {
         *v = qmap[*v as usize];
     }
-    // Elimination tree and column counts (counts into `yidx`, work in `mark`).
-    let nnz_l =
-        ldl::etree(dim, iw.kp, iw.ki, iw.mark, iw.yidx, iw.parent).ok_or(ProblemError::Backend)?;
-    iw.lp[0] = 0;
-    for i in 0..dim {
-        iw.lp[i + 1] = iw.lp[i] + iw.yidx[i];
-    }
-    if iw.lp[dim] as usize != nnz_l {
+    // Elimination tree, then the row patterns of `L` (work in `mark`).
+    if !ldl::etree(dim, iw.kp, iw.ki, iw.mark, iw.parent) {
         return Err(ProblemError::Backend);
     }
-    Ok(peak)
+    let nnz_l = ldl::row_counts(dim, iw.kp, iw.ki, iw.parent, iw.mark, iw.lp);
+    // The pattern of `L` goes to the start of the tail (the scratch above is dead now).
+    if nnz_l > tail.len() {
+        return Err(ProblemError::WorkspaceTooSmall {
+            needed: 4 * (iw.kp.len() + nnz_l),
+            available: 4 * (iw.kp.len() + tail.len()),
+        });
+    }
+    ldl::row_pattern(
+        dim,
+        iw.kp,
+        iw.ki,
+        iw.parent,
+        iw.mark,
+        iw.lp,
+        &mut tail[..nnz_l],
+    );
+    let peak = peak.max(nnz_l);
+    let (mut flops, mut max_row) = (0usize, 0usize);
+    for k in 0..dim {
+        let (a, b) = (iw.lp[k] as usize, iw.lp[k + 1] as usize);
+        max_row = max_row.max(b - a);
+        for &c in &tail[a..b] {
+            let c = c as usize;
+            flops += 1 + (iw.lp[c + 1] - iw.lp[c]) as usize;
+        }
+    }
+    #[cfg(feature = "std")]
+    if std::env::var("IPM_DEBUG").is_ok() {
+        let mut rows: std::vec::Vec<(usize, usize, usize)> = (0..dim)
+            .map(|k| {
+                let (a, b) = (iw.lp[k] as usize, iw.lp[k + 1] as usize);
+                let f: usize = tail[a..b].iter().map(|&c| 1 + (iw.lp[c as usize + 1] - iw.lp[c as usize]) as usize).sum();
+                (f, k, b - a)
+            })
+            .collect();
+        rows.sort();
+        rows.reverse();
+        std::eprintln!("top rows (flops, k, len): {:?}", &rows[..40.min(dim)]);
+        let big: usize = rows.iter().filter(|r| r.2 > 100).map(|r| r.0).sum();
+        std::eprintln!("rows > 100 long: {} of them, {} flops", rows.iter().filter(|r| r.2 > 100).count(), big);
+    }
+    Ok((peak, flops, max_row))
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -1105,6 +1153,8 @@ struct State<'p, 'd> {
     normb: f64,
     /// ‖q‖∞ of the original problem.
     normq: f64,
+    /// Dynamically regularised pivots of the last factorisation.
+    nreg: usize,
 }
 
 impl State<'_, '_> {
@@ -1178,21 +1228,12 @@ impl State<'_, '_> {
         }
     }
 
-    fn factor_once(&self, fw: &mut FWs<'_>, iw: &mut IWs<'_>, li: &mut [u32]) -> Option<usize> {
-        let dim = self.lay.dim;
-        let mut work = ldl::FactorWork {
-            y: fw.pe,
-            mark: iw.mark,
-            yidx: iw.yidx,
-            elim: iw.elim,
-            next: iw.next,
-        };
-        ldl::factor(
-            dim,
+    fn factor_once(&mut self, fw: &mut FWs<'_>, iw: &mut IWs<'_>, li: &mut [u32]) -> Option<usize> {
+        let r = ldl::factor(
+            self.lay.dim,
             iw.kp,
             iw.ki,
             fw.kx,
-            iw.parent,
             iw.lp,
             li,
             fw.lx,
@@ -1201,30 +1242,29 @@ impl State<'_, '_> {
             self.lay.n,
             DYN_REG_EPS,
             DYN_REG_DELTA,
-            &mut work,
-        )
+            fw.pe,
+        );
+        self.nreg = r.unwrap_or(1);
+        r
     }
 
-    /// Solves `K sol = rhs` (original ordering; the solution overwrites `rhs`) with iterative refinement against the
-    /// unregularised matrix. Returns false on a non-finite result.
+    /// Solves `K sol = rhs` (original ordering; the solution overwrites `rhs`) with iterative
+    /// refinement against the unregularised matrix. Returns false on a non-finite result.
     fn kkt_solve(fw: &mut FWs<'_>, iw: &IWs<'_>, li: &[u32], lay: &Layout, reg: f64) -> bool {
         let dim = lay.dim;
         let n = lay.n;
-        for k in 0..dim {
-            fw.pb[k] = fw.rhs[iw.perm[k] as usize];
-        }
-        fw.px.copy_from_slice(fw.pb);
-        ldl::solve(dim, iw.lp, li, fw.lx, fw.dinv, fw.px);
-        let normb = norm_inf(fw.pb);
+        ldl::solve_perm(dim, iw.lp, li, fw.lx, fw.dinv, iw.perm, fw.rhs, fw.px);
+        let normb = norm_inf(fw.rhs);
         let residual = |fw: &mut FWs<'_>, from_pe: bool| -> f64 {
             let src: &[f64] = if from_pe { fw.pe } else { fw.px };
             ldl::sym_mul(dim, iw.kp, iw.ki, fw.kx, src, fw.pr);
             let mut nr = 0.0f64;
             for k in 0..dim {
-                let sg = if (iw.perm[k] as usize) < n { 1.0 } else { -1.0 };
+                let pk = iw.perm[k] as usize;
+                let sg = if pk < n { 1.0 } else { -1.0 };
                 // Remove the static regularisation: K_true = K − sign·ε on the diagonal.
                 let kv = fw.pr[k] - sg * reg * src[k];
-                let r = fw.pb[k] - kv;
+                let r = fw.rhs[pk] - kv;
                 fw.pr[k] = r;
                 nr = nr.max(r.abs());
             }
