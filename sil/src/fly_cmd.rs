@@ -28,6 +28,19 @@ pub const EMBEDDED_I: usize = 160_000;
 /// The embedded solver as the flight software holds it in SIL.
 pub type EmbeddedSolver = IpmSolver<EMBEDDED_F, EMBEDDED_I>;
 
+/// The flight's embedded solver with its settings (`RLV_EMB_TOL` overrides the tolerances;
+/// experiment only).
+pub fn embedded_solver() -> EmbeddedSolver {
+    let mut s = EmbeddedSolver::new();
+    if let Some(t) = std::env::var("RLV_EMB_TOL").ok().and_then(|v| v.parse::<f64>().ok()) {
+        let st = &mut s.settings;
+        st.tol_gap_abs = t;
+        st.tol_gap_rel = t;
+        st.tol_feas = t;
+    }
+    s
+}
+
 /// Options of `sil fly`.
 #[derive(Clone, Debug)]
 pub struct FlyOptions {
@@ -60,7 +73,7 @@ pub fn fly_scenario(sc: &Scenario, solver: SolverChoice) -> anyhow::Result<Fligh
             (Scvx::new(g), ClarabelSolver::default())
         }),
         SolverChoice::Embedded => {
-            fly_built(&flight.setup, move || (Scvx::new(g), EmbeddedSolver::new()))
+            fly_built(&flight.setup, move || (Scvx::new(g), embedded_solver()))
         }
     }
 }

@@ -1266,33 +1266,30 @@ impl State<'_, '_> {
         r
     }
 
-    /// Solves `K sol = rhs` (original ordering; the solution overwrites `rhs`). Returns false
-    /// on a non-finite result.
+    /// Solves `K sol = rhs` (original ordering; the solution overwrites `rhs`) with one step
+    /// of iterative refinement against the unregularised matrix. Returns false on a
+    /// non-finite result.
     ///
-    /// `refine` asks for iterative refinement against the unregularised matrix (one measured
-    /// step, kept only if it reduced the residual). The caller asks for it only when the last
-    /// factorisation regularised pivots dynamically: otherwise `L D Lᵀ` is the KKT matrix
-    /// with the static ε on its diagonal, whose direction differs from the exact one by
-    /// O(ε), and the stopping tests use the true residuals of the iterates, so refinement
-    /// changes the path but not what "solved" means. Measured on the 600 random problems and
-    /// the guidance SOCPs: same iteration counts and statuses, 35–40 % less time per solve.
+    /// The residual of the first solution is always measured (one product with K). When the
+    /// last factorisation needed no dynamic regularisation (`checked = false`), `L D Lᵀ` is
+    /// K with the static ε on its diagonal up to rounding, the correction is a contraction
+    /// and is applied without measuring the corrected residual. After dynamic
+    /// regularisation (`checked = true`) the factor can be far from K, so the corrected
+    /// residual is measured and the correction kept only if it reduced the residual
+    /// (Clarabel's rule). Measured: a solve with the check costs two products with K, one
+    /// without it; the statuses, iteration counts and flights stay those of the checked
+    /// version (docs/solver.md).
     fn kkt_solve(
         fw: &mut FWs<'_>,
         iw: &IWs<'_>,
         li: &[u32],
         lay: &Layout,
         reg: f64,
-        refine: bool,
+        checked: bool,
     ) -> bool {
         let dim = lay.dim;
         let n = lay.n;
         ldl::solve_perm(dim, iw.lp, li, fw.lx, fw.dinv, iw.perm, fw.rhs, fw.px);
-        if !refine {
-            for k in 0..dim {
-                fw.rhs[iw.perm[k] as usize] = fw.px[k];
-            }
-            return fw.rhs.iter().all(|v| v.is_finite());
-        }
         let normb = norm_inf(fw.rhs);
         let tol = IR_ABSTOL + IR_RELTOL * normb;
         let residual = |fw: &mut FWs<'_>, from_pe: bool| -> f64 {
@@ -1318,6 +1315,12 @@ impl State<'_, '_> {
             let last = norme;
             // Correction e = K⁻¹ r, candidate pe = px + e.
             ldl::solve(dim, iw.lp, li, fw.lx, fw.dinv, fw.pr);
+            if !checked {
+                for k in 0..dim {
+                    fw.px[k] += fw.pr[k];
+                }
+                break;
+            }
             for k in 0..dim {
                 fw.pe[k] = fw.px[k] + fw.pr[k];
             }
@@ -1593,6 +1596,7 @@ impl State<'_, '_> {
                 status = Some(SolveStatus::MaxIterations);
                 break;
             }
+
             let mu = (dot(fw.s, fw.z) + tau * kappa) / (nu + 1.0);
             // Scaling.
             let mut ok = true;
