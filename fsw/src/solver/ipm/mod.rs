@@ -102,7 +102,7 @@ pub const fn workspace_f64_len(
     // (A is scaled on the fly: `nnz_a` stays in the signature for the family's sake.)
     let _ = nnz_a;
     let scaled = 2 * n + 2 * m + nnz_p;
-    nnz_kkt + nnz_l + 6 * dim + 6 * n + 11 * m + ncones + scaled
+    nnz_kkt + nnz_l + 5 * dim + 6 * n + 11 * m + ncones + scaled
 }
 
 /// 32-bit integers needed (after setup) by a problem with `nnz_a` entries in `A`, `nnz_p` in
@@ -134,9 +134,9 @@ const fn fixed_u32(
     nnz_kkt: usize,
 ) -> usize {
     let dim = n + m;
-    // kp, lp: dim+1 each; ki: nnz_kkt; parent, perm, iperm, mark, yidx, elim, next: dim each;
+    // kp, lp: dim+1 each; ki: nnz_kkt; parent, perm, iperm, mark, next: dim each;
     // maps: nnz_a + nnz_p + n + nh; cone table: 3 per cone.
-    2 * (dim + 1) + nnz_kkt + 7 * dim + nnz_a + nnz_p + n + nh + 3 * ncones
+    2 * (dim + 1) + nnz_kkt + 5 * dim + nnz_a + nnz_p + n + nh + 3 * ncones
 }
 
 /// Sizes of one set-up problem.
@@ -164,7 +164,6 @@ impl Layout {
             self.nnz_l,  // lx
             dim,         // dinv
             dim,         // rhs
-            dim,         // pb
             dim,         // px
             dim,         // pr
             dim,         // pe
@@ -219,7 +218,7 @@ impl Layout {
     }
 }
 
-const F_SEGMENTS: usize = 31;
+const F_SEGMENTS: usize = 30;
 
 /// Mutable views of the float workspace.
 struct FWs<'a> {
@@ -227,7 +226,6 @@ struct FWs<'a> {
     lx: &'a mut [f64],
     dinv: &'a mut [f64],
     rhs: &'a mut [f64],
-    pb: &'a mut [f64],
     px: &'a mut [f64],
     pr: &'a mut [f64],
     pe: &'a mut [f64],
@@ -281,33 +279,32 @@ impl<'a> FWs<'a> {
             lx: take(&mut r, l[1]),
             dinv: take(&mut r, l[2]),
             rhs: take(&mut r, l[3]),
-            pb: take(&mut r, l[4]),
-            px: take(&mut r, l[5]),
-            pr: take(&mut r, l[6]),
-            pe: take(&mut r, l[7]),
-            x: take(&mut r, l[8]),
-            s: take(&mut r, l[9]),
-            z: take(&mut r, l[10]),
-            dx: take(&mut r, l[11]),
-            ds: take(&mut r, l[12]),
-            dz: take(&mut r, l[13]),
-            x1: take(&mut r, l[14]),
-            z1: take(&mut r, l[15]),
-            rx: take(&mut r, l[16]),
-            rz: take(&mut r, l[17]),
-            w: take(&mut r, l[18]),
-            lam: take(&mut r, l[19]),
-            dsv: take(&mut r, l[20]),
-            t1: take(&mut r, l[21]),
-            t2: take(&mut r, l[22]),
-            pxi: take(&mut r, l[23]),
-            tx: take(&mut r, l[24]),
-            eta: take(&mut r, l[25]),
-            dsc: take(&mut r, l[26]),
-            esc: take(&mut r, l[27]),
-            sp: take(&mut r, l[28]),
-            sc: take(&mut r, l[29]),
-            sb: take(&mut r, l[30]),
+            px: take(&mut r, l[4]),
+            pr: take(&mut r, l[5]),
+            pe: take(&mut r, l[6]),
+            x: take(&mut r, l[7]),
+            s: take(&mut r, l[8]),
+            z: take(&mut r, l[9]),
+            dx: take(&mut r, l[10]),
+            ds: take(&mut r, l[11]),
+            dz: take(&mut r, l[12]),
+            x1: take(&mut r, l[13]),
+            z1: take(&mut r, l[14]),
+            rx: take(&mut r, l[15]),
+            rz: take(&mut r, l[16]),
+            w: take(&mut r, l[17]),
+            lam: take(&mut r, l[18]),
+            dsv: take(&mut r, l[19]),
+            t1: take(&mut r, l[20]),
+            t2: take(&mut r, l[21]),
+            pxi: take(&mut r, l[22]),
+            tx: take(&mut r, l[23]),
+            eta: take(&mut r, l[24]),
+            dsc: take(&mut r, l[25]),
+            esc: take(&mut r, l[26]),
+            sp: take(&mut r, l[27]),
+            sc: take(&mut r, l[28]),
+            sb: take(&mut r, l[29]),
         }
     }
 }
@@ -321,8 +318,6 @@ struct IWs<'a> {
     perm: &'a mut [u32],
     iperm: &'a mut [u32],
     mark: &'a mut [u32],
-    yidx: &'a mut [u32],
-    elim: &'a mut [u32],
     next: &'a mut [u32],
     map_a: &'a mut [u32],
     map_p: &'a mut [u32],
@@ -345,8 +340,6 @@ impl<'a> IWs<'a> {
             perm: take(&mut r, dim),
             iperm: take(&mut r, dim),
             mark: take(&mut r, dim),
-            yidx: take(&mut r, dim),
-            elim: take(&mut r, dim),
             next: take(&mut r, dim),
             map_a: take(&mut r, l.nnz_a),
             map_p: take(&mut r, l.nnz_p),
@@ -929,39 +922,6 @@ fn build_symbolic(
             let c = c as usize;
             flops += 1 + (iw.lp[c + 1] - iw.lp[c]) as usize;
         }
-    }
-    #[cfg(feature = "std")]
-    if std::env::var("IPM_DEBUG").is_ok() {
-        let mut rows: std::vec::Vec<(usize, usize, usize)> = (0..dim)
-            .map(|k| {
-                let (a, b) = (iw.lp[k] as usize, iw.lp[k + 1] as usize);
-                let f: usize = tail[a..b].iter().map(|&c| 1 + (iw.lp[c as usize + 1] - iw.lp[c as usize]) as usize).sum();
-                (f, k, b - a)
-            })
-            .collect();
-        rows.sort();
-        rows.reverse();
-        std::eprintln!("top rows (flops, k, len): {:?}", &rows[..40.min(dim)]);
-        let big: usize = rows.iter().filter(|r| r.2 > 100).map(|r| r.0).sum();
-        std::eprintln!("rows > 100 long: {} of them, {} flops", rows.iter().filter(|r| r.2 > 100).count(), big);
-        let mut cc = std::vec![0usize; dim];
-        for &c in tail[..nnz_l].iter() { cc[c as usize] += 1; }
-        let mut nchild = std::vec![0usize; dim];
-        for j in 0..dim { if (iw.parent[j] as usize) < dim { nchild[iw.parent[j] as usize] += 1; } }
-        let mut sizes = std::vec::Vec::new();
-        let mut cur = 1;
-        for j in 1..dim {
-            if iw.parent[j-1] as usize == j && cc[j-1] == cc[j] + 1 && nchild[j] == 1 { cur += 1; } else { sizes.push(cur); cur = 1; }
-        }
-        sizes.push(cur);
-        let mut hist = std::collections::BTreeMap::new();
-        for &z in &sizes { *hist.entry(z).or_insert(0usize) += 1; }
-        let dense: usize = {
-            let mut tot = 0; let mut j = 0;
-            for &z in &sizes { tot += z * (z + cc[j + z - 1]); j += z; }
-            tot
-        };
-        std::eprintln!("supernodes: {} ; size histogram {:?}; dense storage {}", sizes.len(), hist, dense);
     }
     Ok((peak, flops, max_row))
 }
