@@ -19,12 +19,12 @@ pub enum SolverChoice {
     Embedded,
 }
 
-/// Workspace of the embedded solver in SIL: doubles. The K = 50 guidance SOCP needs 113 299
-/// (`tools socp --bench`, `requirement()`); this is that plus 10 %. K = 30 needs 67 559.
-pub const EMBEDDED_F: usize = 125_000;
-/// Workspace of the embedded solver in SIL: 32-bit integers. K = 50 guidance needs 145 193 at
-/// the setup's peak (97 181 after it); this is that plus 10 %. K = 30 needs 86 593.
-pub const EMBEDDED_I: usize = 160_000;
+/// Workspace of the embedded solver in SIL: doubles. The K = 50 guidance SOCP needs 112 996
+/// (`tools socp --bench`, `requirement()`); this is that plus 10 %. K = 30 needs 67 376.
+pub const EMBEDDED_F: usize = 124_300;
+/// Workspace of the embedded solver in SIL: 32-bit integers. K = 50 guidance needs 141 309 at
+/// the setup's peak (91 760 after it); this is that plus 10 %. K = 30 needs 84 269.
+pub const EMBEDDED_I: usize = 155_500;
 /// The embedded solver as the flight software holds it in SIL.
 pub type EmbeddedSolver = IpmSolver<EMBEDDED_F, EMBEDDED_I>;
 
