@@ -28,19 +28,6 @@ pub const EMBEDDED_I: usize = 155_500;
 /// The embedded solver as the flight software holds it in SIL.
 pub type EmbeddedSolver = IpmSolver<EMBEDDED_F, EMBEDDED_I>;
 
-/// The flight's embedded solver with its settings (`RLV_EMB_TOL` overrides the tolerances;
-/// experiment only).
-pub fn embedded_solver() -> EmbeddedSolver {
-    let mut s = EmbeddedSolver::new();
-    if let Some(t) = std::env::var("RLV_EMB_TOL").ok().and_then(|v| v.parse::<f64>().ok()) {
-        let st = &mut s.settings;
-        st.tol_gap_abs = t;
-        st.tol_gap_rel = t;
-        st.tol_feas = t;
-    }
-    s
-}
-
 /// Options of `sil fly`.
 #[derive(Clone, Debug)]
 pub struct FlyOptions {
@@ -73,7 +60,7 @@ pub fn fly_scenario(sc: &Scenario, solver: SolverChoice) -> anyhow::Result<Fligh
             (Scvx::new(g), ClarabelSolver::default())
         }),
         SolverChoice::Embedded => {
-            fly_built(&flight.setup, move || (Scvx::new(g), embedded_solver()))
+            fly_built(&flight.setup, move || (Scvx::new(g), EmbeddedSolver::new()))
         }
     }
 }
