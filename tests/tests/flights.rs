@@ -171,8 +171,9 @@ fn embedded_solver_lands_the_four_rlv_mode_cases() {
         let embedded = fly_scenario(&sc, SolverChoice::Embedded).expect("flight");
         assert_landed(&embedded, label);
         let (a, b) = (&clarabel.summary, &embedded.summary);
-        // Measured: 0.0003 m (perfect), 0.0 m (reference), 0.37 m (actual), 0.17 m
-        // (adapted); docs/solver.md.
+        // Measured: 0.0003 m (perfect), 0.0002 m (reference), 0.37 m (actual), 0.18 m
+        // (adapted); tighter tolerances (1e-9/1e-10, embedded only or both) do not close
+        // the last two (docs/solver.md).
         assert!(
             (a.landing_error_m - b.landing_error_m).abs() < 0.5,
             "{label}: {} vs {}",
