@@ -134,9 +134,10 @@ const fn fixed_u32(
     nnz_kkt: usize,
 ) -> usize {
     let dim = n + m;
-    // kp, lp: dim+1 each; ki: nnz_kkt; parent, perm, iperm, mark, next: dim each;
-    // maps: nnz_a + nnz_p + n + nh; cone table: 3 per cone.
-    2 * (dim + 1) + nnz_kkt + 5 * dim + nnz_a + nnz_p + n + nh + 3 * ncones
+    // kp, lp: dim+1 each; ki: nnz_kkt; perm: dim; maps: nnz_a + nnz_p + n + nh; cone
+    // table: 3 per cone. (The elimination tree, markers and cursors of the setup live in
+    // its scratch.)
+    2 * (dim + 1) + nnz_kkt + dim + nnz_a + nnz_p + n + nh + 3 * ncones
 }
 
 /// Sizes of one set-up problem.
@@ -314,11 +315,7 @@ struct IWs<'a> {
     kp: &'a mut [u32],
     ki: &'a mut [u32],
     lp: &'a mut [u32],
-    parent: &'a mut [u32],
     perm: &'a mut [u32],
-    iperm: &'a mut [u32],
-    mark: &'a mut [u32],
-    next: &'a mut [u32],
     map_a: &'a mut [u32],
     map_p: &'a mut [u32],
     map_xdiag: &'a mut [u32],
@@ -336,11 +333,7 @@ impl<'a> IWs<'a> {
             kp: take(&mut r, dim + 1),
             ki: take(&mut r, l.nnz_k),
             lp: take(&mut r, dim + 1),
-            parent: take(&mut r, dim),
             perm: take(&mut r, dim),
-            iperm: take(&mut r, dim),
-            mark: take(&mut r, dim),
-            next: take(&mut r, dim),
             map_a: take(&mut r, l.nnz_a),
             map_p: take(&mut r, l.nnz_p),
             map_xdiag: take(&mut r, n),
@@ -482,8 +475,12 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
         // Scratch: original KKT pattern (dim + 1 + nnz_k), then A by rows (m + 1 + nnz_a) or
         // the ordering (4 dim + pool ≥ 2 nnz_k + 2 dim) or the permutation map (nnz_k).
         let dim = lay.dim;
-        let scratch_min =
-            dim + 1 + lay.nnz_k + (6 * dim + 2 * lay.nnz_k).max(lay.m + 1 + 2 * lay.nnz_a);
+        let scratch_min = dim
+            + 1
+            + lay.nnz_k
+            + (6 * dim + 2 * lay.nnz_k)
+                .max(2 * lay.m + 1 + 2 * lay.nnz_a)
+                .max(lay.nnz_k + 2 * dim);
         if ifix + scratch_min > I {
             return Err(ProblemError::WorkspaceTooSmall {
                 needed: 4 * (ifix + scratch_min),
@@ -767,7 +764,8 @@ fn build_symbolic(
     // A by rows: rowptr (m + 1), then (col, nz index) pairs.
     {
         let (rptr, rest2) = rest.split_at_mut(m + 1);
-        let (rent, _) = rest2.split_at_mut(2 * lay.nnz_a);
+        let (rent, rest3) = rest2.split_at_mut(2 * lay.nnz_a);
+        let cursor = &mut rest3[..m];
         rptr.fill(0);
         for &r in p.a.rowval {
             rptr[r + 1] += 1;
@@ -775,15 +773,15 @@ fn build_symbolic(
         for i in 0..m {
             rptr[i + 1] += rptr[i];
         }
-        // Cursor per row (stored in `next`, free until factorisation), rows ≤ m ≤ dim.
-        iw.next[..m].copy_from_slice(&rptr[..m]);
+        // Cursor per row.
+        cursor.copy_from_slice(&rptr[..m]);
         for j in 0..n {
             for k in p.a.colptr[j]..p.a.colptr[j + 1] {
                 let r = p.a.rowval[k];
-                let pos = iw.next[r] as usize;
+                let pos = cursor[r] as usize;
                 rent[2 * pos] = j as u32;
                 rent[2 * pos + 1] = k as u32;
-                iw.next[r] += 1;
+                cursor[r] += 1;
             }
         }
         // Original KKT pattern, upper triangle, column by column.
@@ -851,17 +849,21 @@ fn build_symbolic(
             available: 4 * (pool_len + dim + 1 + lay.nnz_k),
         },
     })?;
-    let peak = dim + 1 + lay.nnz_k + md_used.max(lay.nnz_k);
+    // After the ordering: the map of each pattern entry, the inverse permutation and a
+    // column cursor.
+    let (qmap, rest2) = rest.split_at_mut(lay.nnz_k);
+    let (iperm, rest2) = rest2.split_at_mut(dim);
+    let next = &mut rest2[..dim];
+    let peak = dim + 1 + lay.nnz_k + md_used.max(lay.nnz_k + 2 * dim);
     for k in 0..dim {
-        iw.iperm[iw.perm[k] as usize] = k as u32;
+        iperm[iw.perm[k] as usize] = k as u32;
     }
     // Permuted upper pattern: count, cumulate, fill; remember where each entry went.
-    let qmap = &mut rest[..lay.nnz_k];
     iw.kp.fill(0);
     for j in 0..dim {
         for t in ocol[j] as usize..ocol[j + 1] as usize {
             let i = orow[t] as usize;
-            let (pi, pj) = (iw.iperm[i], iw.iperm[j]);
+            let (pi, pj) = (iperm[i], iperm[j]);
             let col = pi.max(pj) as usize;
             iw.kp[col + 1] += 1;
         }
@@ -870,17 +872,17 @@ fn build_symbolic(
         iw.kp[j + 1] += iw.kp[j];
     }
     for j in 0..dim {
-        iw.next[j] = iw.kp[j];
+        next[j] = iw.kp[j];
     }
     for j in 0..dim {
         for t in ocol[j] as usize..ocol[j + 1] as usize {
             let i = orow[t] as usize;
-            let (pi, pj) = (iw.iperm[i], iw.iperm[j]);
+            let (pi, pj) = (iperm[i], iperm[j]);
             let (r, col) = (pi.min(pj), pi.max(pj) as usize);
-            let pos = iw.next[col] as usize;
+            let pos = next[col] as usize;
             iw.ki[pos] = r;
             qmap[t] = pos as u32;
-            iw.next[col] += 1;
+            next[col] += 1;
         }
     }
     for v in iw
@@ -892,28 +894,28 @@ fn build_symbolic(
     {
         *v = qmap[*v as usize];
     }
-    // Elimination tree, then the row patterns of `L` (work in `mark`).
-    if !ldl::etree(dim, iw.kp, iw.ki, iw.mark, iw.parent) {
+    // Elimination tree, then the row patterns of `L`. The scratch above is dead now: the
+    // tree and a marker live at the end of the tail, the pattern of `L` goes to its start.
+    let tl = tail.len();
+    if tl < 2 * dim {
         return Err(ProblemError::Backend);
     }
-    let nnz_l = ldl::row_counts(dim, iw.kp, iw.ki, iw.parent, iw.mark, iw.lp);
-    // The pattern of `L` goes to the start of the tail (the scratch above is dead now).
-    if nnz_l > tail.len() {
+    let (head, tree) = tail.split_at_mut(tl - 2 * dim);
+    let (mark, parent) = tree.split_at_mut(dim);
+    if !ldl::etree(dim, iw.kp, iw.ki, mark, parent) {
+        return Err(ProblemError::Backend);
+    }
+    let nnz_l = ldl::row_counts(dim, iw.kp, iw.ki, parent, mark, iw.lp);
+    let fixed = lay.fixed_u32();
+    if nnz_l > head.len() {
         return Err(ProblemError::WorkspaceTooSmall {
-            needed: 4 * (iw.kp.len() + nnz_l),
-            available: 4 * (iw.kp.len() + tail.len()),
+            needed: 4 * (fixed + nnz_l + 2 * dim),
+            available: 4 * (fixed + tl),
         });
     }
-    ldl::row_pattern(
-        dim,
-        iw.kp,
-        iw.ki,
-        iw.parent,
-        iw.mark,
-        iw.lp,
-        &mut tail[..nnz_l],
-    );
-    let peak = peak.max(nnz_l);
+    ldl::row_pattern(dim, iw.kp, iw.ki, parent, mark, iw.lp, &mut head[..nnz_l]);
+    let peak = peak.max(nnz_l + 2 * dim);
+    let tail = head;
     let (mut flops, mut max_row) = (0usize, 0usize);
     for k in 0..dim {
         let (a, b) = (iw.lp[k] as usize, iw.lp[k + 1] as usize);
