@@ -359,4 +359,89 @@ mod tests {
             assert!((kx_[k] - b[perm[k] as usize]).abs() < 1e-12);
         }
     }
+
+    /// Row patterns and values against a dense elimination, on seeded random
+    /// quasi-definite matrices (first half positive definite block, second half negative).
+    #[test]
+    fn matches_dense_elimination_on_random_quasi_definite_matrices() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..40 {
+            let dim = 3 + case % 17;
+            let np = dim / 2;
+            // Dense symmetric K with random sparsity, quasi-definite by diagonal dominance.
+            let mut k = vec![vec![0.0; dim]; dim];
+            for j in 0..dim {
+                for i in 0..j {
+                    if rnd() < 0.25 {
+                        let v = rnd() - 0.5;
+                        k[i][j] = v;
+                        k[j][i] = v;
+                    }
+                }
+            }
+            for j in 0..dim {
+                let off: f64 = (0..dim).filter(|&i| i != j).map(|i| k[i][j].abs()).sum();
+                k[j][j] = if j < np { 1.0 + off } else { -1.0 - off };
+            }
+            let (mut kp, mut ki, mut kx) = (vec![0u32], Vec::new(), Vec::new());
+            for j in 0..dim {
+                for i in 0..=j {
+                    if k[i][j] != 0.0 {
+                        ki.push(i as u32);
+                        kx.push(k[i][j]);
+                    }
+                }
+                kp.push(ki.len() as u32);
+            }
+            let perm: Vec<u32> = (0..dim as u32).collect();
+            let (lp, li, lx, dinv) = ldl(&kp, &ki, &kx, &perm, np);
+            // Dense LDLᵀ without pivoting, and its structural pattern.
+            let mut a = k.clone();
+            let mut d = vec![0.0; dim];
+            let mut l = vec![vec![0.0; dim]; dim];
+            let mut nz = vec![vec![false; dim]; dim];
+            for i in 0..dim {
+                for j in 0..dim {
+                    nz[i][j] = k[i][j] != 0.0;
+                }
+            }
+            for c in 0..dim {
+                d[c] = a[c][c];
+                for r in c + 1..dim {
+                    l[r][c] = a[r][c] / d[c];
+                    if nz[r][c] {
+                        for t in c + 1..dim {
+                            if nz[t][c] {
+                                nz[r][t] = true;
+                            }
+                        }
+                    }
+                }
+                for r in c + 1..dim {
+                    for t in c + 1..dim {
+                        a[r][t] -= l[r][c] * d[c] * l[t][c];
+                    }
+                }
+            }
+            for r in 0..dim {
+                let row: Vec<u32> = li[lp[r] as usize..lp[r + 1] as usize].to_vec();
+                let want: Vec<u32> = (0..r as u32).filter(|&c| nz[r][c as usize]).collect();
+                assert_eq!(row, want, "case {case}, row {r}");
+                for (q, &c) in row.iter().enumerate() {
+                    let got = lx[lp[r] as usize + q];
+                    assert!(
+                        (got - l[r][c as usize]).abs() < 1e-12,
+                        "case {case} L[{r},{c}]"
+                    );
+                }
+                assert!((1.0 / dinv[r] - d[r]).abs() < 1e-10 * d[r].abs().max(1.0));
+            }
+        }
+    }
 }
