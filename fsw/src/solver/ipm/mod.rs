@@ -871,9 +871,7 @@ fn build_symbolic(
     for j in 0..dim {
         iw.kp[j + 1] += iw.kp[j];
     }
-    for j in 0..dim {
-        next[j] = iw.kp[j];
-    }
+    next.copy_from_slice(&iw.kp[..dim]);
     for j in 0..dim {
         for t in ocol[j] as usize..ocol[j + 1] as usize {
             let i = orow[t] as usize;
