@@ -22,9 +22,9 @@ pub enum SolverChoice {
 /// Workspace of the embedded solver in SIL: doubles. The K = 50 guidance SOCP needs 112 996
 /// (`tools socp --bench`, `requirement()`); this is that plus 10 %. K = 30 needs 67 376.
 pub const EMBEDDED_F: usize = 124_300;
-/// Workspace of the embedded solver in SIL: 32-bit integers. K = 50 guidance needs 124 625 at
-/// the setup's peak (75 076 after it); this is that plus 10 %. K = 30 needs 74 305.
-pub const EMBEDDED_I: usize = 137_100;
+/// Workspace of the embedded solver in SIL: 32-bit integers. K = 50 guidance needs 124 691 at
+/// the setup's peak (75 076 after it); this is that plus 10 %. K = 30 needs 74 344.
+pub const EMBEDDED_I: usize = 137_200;
 /// The embedded solver as the flight software holds it in SIL.
 pub type EmbeddedSolver = IpmSolver<EMBEDDED_F, EMBEDDED_I>;
 

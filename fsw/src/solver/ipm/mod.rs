@@ -478,7 +478,7 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
         let scratch_min = dim
             + 1
             + lay.nnz_k
-            + (6 * dim + 2 * lay.nnz_k)
+            + (6 * dim + order::blocks(dim) + 2 * lay.nnz_k)
                 .max(2 * lay.m + 1 + 2 * lay.nnz_a)
                 .max(lay.nnz_k + 2 * dim);
         if ifix + scratch_min > I {

@@ -22,8 +22,8 @@ pub(crate) enum OrderError {
 /// Computes a minimum-degree permutation of the symmetric pattern given by its upper
 /// triangle in CSC (`colptr`, `rowidx`, dimension `dim`; diagonal entries are ignored).
 ///
-/// `perm[k]` receives the original index eliminated k-th. `work` needs `4·dim` entries plus
-/// the adjacency pool (at least `2·nnz + 2·dim`; more avoids compactions and absorbs fill).
+/// `perm[k]` receives the original index eliminated k-th. `work` needs `4·dim + blocks(dim)`
+/// entries plus the adjacency pool (at least `2·nnz + 2·dim`; more avoids compactions and absorbs fill).
 /// Returns the number of `work` entries used at the peak (a pool of that size suffices).
 pub(crate) fn min_degree(
     dim: usize,
@@ -36,14 +36,20 @@ pub(crate) fn min_degree(
         return Ok(0);
     }
     let nnz = colptr[dim] as usize;
-    let min_pool = 2 * nnz + 2 * dim + 4 * dim;
+    let nblk = blocks(dim);
+    let fixed = 4 * dim + nblk;
+    let min_pool = 2 * nnz + 2 * dim + fixed;
     if work.len() < min_pool {
         return Err(OrderError::PoolTooSmall(min_pool));
     }
     let (head, rest) = work.split_at_mut(dim);
     let (len, rest) = rest.split_at_mut(dim);
     let (mark, rest) = rest.split_at_mut(dim);
-    let (scratch, pool) = rest.split_at_mut(dim);
+    let (scratch, rest) = rest.split_at_mut(dim);
+    // Minimum-degree node of each block of `BLOCK` consecutive nodes (`DIRTY` when it must
+    // be recomputed), so the selection scans block minima instead of every node.
+    let (blkmin, pool) = rest.split_at_mut(nblk);
+    blkmin.fill(DIRTY);
 
     // Degrees (off-diagonal, both directions).
     len.fill(0);
@@ -101,18 +107,32 @@ pub(crate) fn min_degree(
     const ELIMINATED: u32 = u32::MAX;
 
     for step in 0..dim {
-        // Pick the live node of minimum degree (lowest index on ties).
+        // Pick the live node of minimum degree (lowest index on ties): blocks in index
+        // order, strict comparisons, so the choice equals a scan over all nodes.
         let mut p = usize::MAX;
         let mut best = u32::MAX;
-        for v in 0..dim {
-            if head[v] != ELIMINATED && len[v] < best {
-                best = len[v];
-                p = v;
+        for b in 0..nblk {
+            if blkmin[b] & DIRTY != 0 {
+                let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(dim));
+                let (mut bp, mut bb) = (NO_NODE, u32::MAX);
+                for v in lo..hi {
+                    if head[v] != ELIMINATED && len[v] < bb {
+                        bb = len[v];
+                        bp = v as u32;
+                    }
+                }
+                blkmin[b] = bp;
+            }
+            let v = blkmin[b];
+            if v != NO_NODE && len[v as usize] < best {
+                best = len[v as usize];
+                p = v as usize;
             }
         }
         if p == usize::MAX {
             break;
         }
+        blkmin[p / BLOCK] |= DIRTY;
         perm[step] = p as u32;
         let ph = head[p] as usize;
         let plen = len[p] as usize;
@@ -200,9 +220,23 @@ pub(crate) fn min_degree(
                 }
             }
             len[u] = newlen as u32;
+            blkmin[u / BLOCK] |= DIRTY;
         }
     }
-    Ok(4 * dim + high)
+    Ok(fixed + high)
+}
+
+/// Nodes per selection block (see `min_degree`).
+const BLOCK: usize = 64;
+/// Block minimum to be recomputed.
+const DIRTY: u32 = 0x8000_0000;
+/// No live node in the block.
+const NO_NODE: u32 = 0x7fff_ffff;
+
+/// Selection blocks for `dim` nodes (`work` entries beyond `4·dim` that
+/// [`min_degree`] needs).
+pub(crate) const fn blocks(dim: usize) -> usize {
+    dim.div_ceil(BLOCK)
 }
 
 /// Moves live blocks to the front of the pool; returns the new end.
