@@ -4,8 +4,11 @@
 //! `u32`s (blocks `[header, capacity, entries…]`). Eliminating node `p` turns its neighbours
 //! into a clique; lists that outgrow their block move to the end of the pool, and the pool is
 //! compacted when full. Ties go to the lowest index, so the ordering is deterministic.
-//! The cost is O(Σ deg²) over the elimination, which for the KKT systems of guidance
-//! (a few thousand rows, degrees of tens) is a few milliseconds, paid once at setup.
+//! The node of minimum degree is found from the minima of blocks of 64 consecutive nodes;
+//! only blocks whose degrees changed are rescanned, so the selection costs
+//! O(dim/64 + changed blocks · 64) per step instead of O(dim) and picks the same node.
+//! The clique updates cost O(Σ deg²) over the elimination, which for the KKT systems of
+//! guidance (a few thousand rows, degrees of tens) is a few milliseconds, paid once at setup.
 
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
