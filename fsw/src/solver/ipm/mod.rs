@@ -1232,8 +1232,8 @@ impl State<'_, '_> {
     ///
     /// The residual of the first solution is always measured (one product with K). When the
     /// last factorisation needed no dynamic regularisation (`checked = false`), `L D Lᵀ` is
-    /// K with the static ε on its diagonal up to rounding, the correction is a contraction
-    /// and is applied without measuring the corrected residual. After dynamic
+    /// K with the static ε on its diagonal up to rounding, the correction is expected to
+    /// reduce the error and is applied without measuring the corrected residual. After dynamic
     /// regularisation (`checked = true`) the factor can be far from K, so the corrected
     /// residual is measured and the correction kept only if it reduced the residual
     /// (Clarabel's rule). Measured: a solve with the check costs two products with K, one
