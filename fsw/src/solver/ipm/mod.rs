@@ -102,7 +102,7 @@ pub const fn workspace_f64_len(
     // (A is scaled on the fly: `nnz_a` stays in the signature for the family's sake.)
     let _ = nnz_a;
     let scaled = 2 * n + 2 * m + nnz_p;
-    nnz_kkt + nnz_l + 6 * dim + 6 * n + 11 * m + ncones + scaled
+    nnz_kkt + nnz_l + 5 * dim + 6 * n + 11 * m + ncones + scaled
 }
 
 /// 32-bit integers needed (after setup) by a problem with `nnz_a` entries in `A`, `nnz_p` in
@@ -134,9 +134,10 @@ const fn fixed_u32(
     nnz_kkt: usize,
 ) -> usize {
     let dim = n + m;
-    // kp, lp: dim+1 each; ki: nnz_kkt; parent, perm, iperm, mark, yidx, elim, next: dim each;
-    // maps: nnz_a + nnz_p + n + nh; cone table: 3 per cone.
-    2 * (dim + 1) + nnz_kkt + 7 * dim + nnz_a + nnz_p + n + nh + 3 * ncones
+    // kp, lp: dim+1 each; ki: nnz_kkt; perm: dim; maps: nnz_a + nnz_p + n + nh; cone
+    // table: 3 per cone. (The elimination tree, markers and cursors of the setup live in
+    // its scratch.)
+    2 * (dim + 1) + nnz_kkt + dim + nnz_a + nnz_p + n + nh + 3 * ncones
 }
 
 /// Sizes of one set-up problem.
@@ -164,7 +165,6 @@ impl Layout {
             self.nnz_l,  // lx
             dim,         // dinv
             dim,         // rhs
-            dim,         // pb
             dim,         // px
             dim,         // pr
             dim,         // pe
@@ -219,7 +219,7 @@ impl Layout {
     }
 }
 
-const F_SEGMENTS: usize = 31;
+const F_SEGMENTS: usize = 30;
 
 /// Mutable views of the float workspace.
 struct FWs<'a> {
@@ -227,7 +227,6 @@ struct FWs<'a> {
     lx: &'a mut [f64],
     dinv: &'a mut [f64],
     rhs: &'a mut [f64],
-    pb: &'a mut [f64],
     px: &'a mut [f64],
     pr: &'a mut [f64],
     pe: &'a mut [f64],
@@ -281,33 +280,32 @@ impl<'a> FWs<'a> {
             lx: take(&mut r, l[1]),
             dinv: take(&mut r, l[2]),
             rhs: take(&mut r, l[3]),
-            pb: take(&mut r, l[4]),
-            px: take(&mut r, l[5]),
-            pr: take(&mut r, l[6]),
-            pe: take(&mut r, l[7]),
-            x: take(&mut r, l[8]),
-            s: take(&mut r, l[9]),
-            z: take(&mut r, l[10]),
-            dx: take(&mut r, l[11]),
-            ds: take(&mut r, l[12]),
-            dz: take(&mut r, l[13]),
-            x1: take(&mut r, l[14]),
-            z1: take(&mut r, l[15]),
-            rx: take(&mut r, l[16]),
-            rz: take(&mut r, l[17]),
-            w: take(&mut r, l[18]),
-            lam: take(&mut r, l[19]),
-            dsv: take(&mut r, l[20]),
-            t1: take(&mut r, l[21]),
-            t2: take(&mut r, l[22]),
-            pxi: take(&mut r, l[23]),
-            tx: take(&mut r, l[24]),
-            eta: take(&mut r, l[25]),
-            dsc: take(&mut r, l[26]),
-            esc: take(&mut r, l[27]),
-            sp: take(&mut r, l[28]),
-            sc: take(&mut r, l[29]),
-            sb: take(&mut r, l[30]),
+            px: take(&mut r, l[4]),
+            pr: take(&mut r, l[5]),
+            pe: take(&mut r, l[6]),
+            x: take(&mut r, l[7]),
+            s: take(&mut r, l[8]),
+            z: take(&mut r, l[9]),
+            dx: take(&mut r, l[10]),
+            ds: take(&mut r, l[11]),
+            dz: take(&mut r, l[12]),
+            x1: take(&mut r, l[13]),
+            z1: take(&mut r, l[14]),
+            rx: take(&mut r, l[15]),
+            rz: take(&mut r, l[16]),
+            w: take(&mut r, l[17]),
+            lam: take(&mut r, l[18]),
+            dsv: take(&mut r, l[19]),
+            t1: take(&mut r, l[20]),
+            t2: take(&mut r, l[21]),
+            pxi: take(&mut r, l[22]),
+            tx: take(&mut r, l[23]),
+            eta: take(&mut r, l[24]),
+            dsc: take(&mut r, l[25]),
+            esc: take(&mut r, l[26]),
+            sp: take(&mut r, l[27]),
+            sc: take(&mut r, l[28]),
+            sb: take(&mut r, l[29]),
         }
     }
 }
@@ -317,13 +315,7 @@ struct IWs<'a> {
     kp: &'a mut [u32],
     ki: &'a mut [u32],
     lp: &'a mut [u32],
-    parent: &'a mut [u32],
     perm: &'a mut [u32],
-    iperm: &'a mut [u32],
-    mark: &'a mut [u32],
-    yidx: &'a mut [u32],
-    elim: &'a mut [u32],
-    next: &'a mut [u32],
     map_a: &'a mut [u32],
     map_p: &'a mut [u32],
     map_xdiag: &'a mut [u32],
@@ -341,13 +333,7 @@ impl<'a> IWs<'a> {
             kp: take(&mut r, dim + 1),
             ki: take(&mut r, l.nnz_k),
             lp: take(&mut r, dim + 1),
-            parent: take(&mut r, dim),
             perm: take(&mut r, dim),
-            iperm: take(&mut r, dim),
-            mark: take(&mut r, dim),
-            yidx: take(&mut r, dim),
-            elim: take(&mut r, dim),
-            next: take(&mut r, dim),
             map_a: take(&mut r, l.nnz_a),
             map_p: take(&mut r, l.nnz_p),
             map_xdiag: take(&mut r, n),
@@ -384,6 +370,10 @@ pub struct Requirement {
     pub nnz_kkt: usize,
     /// Stored entries of the factor `L`.
     pub nnz_l: usize,
+    /// Multiply-adds of one numeric factorisation (`Σ_k Σ_{c ∈ row k} (|row c| + 1)`).
+    pub factor_flops: usize,
+    /// Longest row of `L`.
+    pub max_row_l: usize,
 }
 
 impl Requirement {
@@ -455,6 +445,8 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
                 u32_setup_len: 0,
                 nnz_kkt: 0,
                 nnz_l: 0,
+                factor_flops: 0,
+                max_row_l: 0,
             },
         }
     }
@@ -483,8 +475,12 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
         // Scratch: original KKT pattern (dim + 1 + nnz_k), then A by rows (m + 1 + nnz_a) or
         // the ordering (4 dim + pool ≥ 2 nnz_k + 2 dim) or the permutation map (nnz_k).
         let dim = lay.dim;
-        let scratch_min =
-            dim + 1 + lay.nnz_k + (6 * dim + 2 * lay.nnz_k).max(lay.m + 1 + 2 * lay.nnz_a);
+        let scratch_min = dim
+            + 1
+            + lay.nnz_k
+            + (6 * dim + order::blocks(dim) + 2 * lay.nnz_k)
+                .max(2 * lay.m + 1 + 2 * lay.nnz_a)
+                .max(lay.nnz_k + 2 * dim);
         if ifix + scratch_min > I {
             return Err(ProblemError::WorkspaceTooSmall {
                 needed: 4 * (ifix + scratch_min),
@@ -498,7 +494,7 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
             });
         }
         let mut iw = IWs::carve(&mut self.ibuf, &lay);
-        let peak = build_symbolic(problem, &lay, &mut iw)?;
+        let (peak, flops, max_row) = build_symbolic(problem, &lay, &mut iw)?;
         let nnz_l = iw.lp[dim] as usize;
         let mut lay = lay;
         lay.nnz_l = nnz_l;
@@ -509,7 +505,11 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
             u32_setup_len: ifix + peak,
             nnz_kkt: lay.nnz_k,
             nnz_l,
+            factor_flops: 0,
+            max_row_l: 0,
         };
+        self.req.factor_flops = flops;
+        self.req.max_row_l = max_row;
         if ifix + nnz_l > I {
             return Err(ProblemError::WorkspaceTooSmall {
                 needed: 4 * (ifix + nnz_l),
@@ -582,6 +582,7 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
             cscale,
             normb: norm_inf(problem.b),
             normq: norm_inf(problem.c),
+            nreg: 0,
         };
         let out = st.run(&mut fw, &mut iw, li);
         // Back to the original variables: x = D x̂, s = E⁻¹ ŝ, z = E ẑ / c.
@@ -734,12 +735,13 @@ fn pattern_hash(p: &ConicProblem<'_>) -> u64 {
 }
 
 /// Builds the permuted KKT pattern, the value maps, the ordering and the elimination tree.
-/// Returns the peak scratch use (u32 entries past the fixed part).
+/// Returns the peak scratch use (u32 entries past the fixed part), the factorisation's
+/// multiply-adds and the longest row of `L`.
 fn build_symbolic(
     p: &ConicProblem<'_>,
     lay: &Layout,
     iw: &mut IWs<'_>,
-) -> Result<usize, ProblemError> {
+) -> Result<(usize, usize, usize), ProblemError> {
     let (n, m, dim) = (lay.n, lay.m, lay.dim);
     // Cone table and pattern copies.
     let mut row = 0usize;
@@ -762,7 +764,8 @@ fn build_symbolic(
     // A by rows: rowptr (m + 1), then (col, nz index) pairs.
     {
         let (rptr, rest2) = rest.split_at_mut(m + 1);
-        let (rent, _) = rest2.split_at_mut(2 * lay.nnz_a);
+        let (rent, rest3) = rest2.split_at_mut(2 * lay.nnz_a);
+        let cursor = &mut rest3[..m];
         rptr.fill(0);
         for &r in p.a.rowval {
             rptr[r + 1] += 1;
@@ -770,15 +773,15 @@ fn build_symbolic(
         for i in 0..m {
             rptr[i + 1] += rptr[i];
         }
-        // Cursor per row (stored in `next`, free until factorisation), rows ≤ m ≤ dim.
-        iw.next[..m].copy_from_slice(&rptr[..m]);
+        // Cursor per row.
+        cursor.copy_from_slice(&rptr[..m]);
         for j in 0..n {
             for k in p.a.colptr[j]..p.a.colptr[j + 1] {
                 let r = p.a.rowval[k];
-                let pos = iw.next[r] as usize;
+                let pos = cursor[r] as usize;
                 rent[2 * pos] = j as u32;
                 rent[2 * pos + 1] = k as u32;
-                iw.next[r] += 1;
+                cursor[r] += 1;
             }
         }
         // Original KKT pattern, upper triangle, column by column.
@@ -846,17 +849,21 @@ fn build_symbolic(
             available: 4 * (pool_len + dim + 1 + lay.nnz_k),
         },
     })?;
-    let peak = dim + 1 + lay.nnz_k + md_used.max(lay.nnz_k);
+    // After the ordering: the map of each pattern entry, the inverse permutation and a
+    // column cursor.
+    let (qmap, rest2) = rest.split_at_mut(lay.nnz_k);
+    let (iperm, rest2) = rest2.split_at_mut(dim);
+    let next = &mut rest2[..dim];
+    let peak = dim + 1 + lay.nnz_k + md_used.max(lay.nnz_k + 2 * dim);
     for k in 0..dim {
-        iw.iperm[iw.perm[k] as usize] = k as u32;
+        iperm[iw.perm[k] as usize] = k as u32;
     }
     // Permuted upper pattern: count, cumulate, fill; remember where each entry went.
-    let qmap = &mut rest[..lay.nnz_k];
     iw.kp.fill(0);
     for j in 0..dim {
         for t in ocol[j] as usize..ocol[j + 1] as usize {
             let i = orow[t] as usize;
-            let (pi, pj) = (iw.iperm[i], iw.iperm[j]);
+            let (pi, pj) = (iperm[i], iperm[j]);
             let col = pi.max(pj) as usize;
             iw.kp[col + 1] += 1;
         }
@@ -864,18 +871,16 @@ fn build_symbolic(
     for j in 0..dim {
         iw.kp[j + 1] += iw.kp[j];
     }
-    for j in 0..dim {
-        iw.next[j] = iw.kp[j];
-    }
+    next.copy_from_slice(&iw.kp[..dim]);
     for j in 0..dim {
         for t in ocol[j] as usize..ocol[j + 1] as usize {
             let i = orow[t] as usize;
-            let (pi, pj) = (iw.iperm[i], iw.iperm[j]);
+            let (pi, pj) = (iperm[i], iperm[j]);
             let (r, col) = (pi.min(pj), pi.max(pj) as usize);
-            let pos = iw.next[col] as usize;
+            let pos = next[col] as usize;
             iw.ki[pos] = r;
             qmap[t] = pos as u32;
-            iw.next[col] += 1;
+            next[col] += 1;
         }
     }
     for v in iw
@@ -887,17 +892,38 @@ fn build_symbolic(
     {
         *v = qmap[*v as usize];
     }
-    // Elimination tree and column counts (counts into `yidx`, work in `mark`).
-    let nnz_l =
-        ldl::etree(dim, iw.kp, iw.ki, iw.mark, iw.yidx, iw.parent).ok_or(ProblemError::Backend)?;
-    iw.lp[0] = 0;
-    for i in 0..dim {
-        iw.lp[i + 1] = iw.lp[i] + iw.yidx[i];
-    }
-    if iw.lp[dim] as usize != nnz_l {
+    // Elimination tree, then the row patterns of `L`. The scratch above is dead now: the
+    // tree and a marker live at the end of the tail, the pattern of `L` goes to its start.
+    let tl = tail.len();
+    if tl < 2 * dim {
         return Err(ProblemError::Backend);
     }
-    Ok(peak)
+    let (head, tree) = tail.split_at_mut(tl - 2 * dim);
+    let (mark, parent) = tree.split_at_mut(dim);
+    if !ldl::etree(dim, iw.kp, iw.ki, mark, parent) {
+        return Err(ProblemError::Backend);
+    }
+    let nnz_l = ldl::row_counts(dim, iw.kp, iw.ki, parent, mark, iw.lp);
+    let fixed = lay.fixed_u32();
+    if nnz_l > head.len() {
+        return Err(ProblemError::WorkspaceTooSmall {
+            needed: 4 * (fixed + nnz_l + 2 * dim),
+            available: 4 * (fixed + tl),
+        });
+    }
+    ldl::row_pattern(dim, iw.kp, iw.ki, parent, mark, iw.lp, &mut head[..nnz_l]);
+    let peak = peak.max(nnz_l + 2 * dim);
+    let tail = head;
+    let (mut flops, mut max_row) = (0usize, 0usize);
+    for k in 0..dim {
+        let (a, b) = (iw.lp[k] as usize, iw.lp[k + 1] as usize);
+        max_row = max_row.max(b - a);
+        for &c in &tail[a..b] {
+            let c = c as usize;
+            flops += 1 + (iw.lp[c + 1] - iw.lp[c]) as usize;
+        }
+    }
+    Ok((peak, flops, max_row))
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -1105,6 +1131,8 @@ struct State<'p, 'd> {
     normb: f64,
     /// ‖q‖∞ of the original problem.
     normq: f64,
+    /// Dynamically regularised pivots of the last factorisation.
+    nreg: usize,
 }
 
 impl State<'_, '_> {
@@ -1178,21 +1206,12 @@ impl State<'_, '_> {
         }
     }
 
-    fn factor_once(&self, fw: &mut FWs<'_>, iw: &mut IWs<'_>, li: &mut [u32]) -> Option<usize> {
-        let dim = self.lay.dim;
-        let mut work = ldl::FactorWork {
-            y: fw.pe,
-            mark: iw.mark,
-            yidx: iw.yidx,
-            elim: iw.elim,
-            next: iw.next,
-        };
-        ldl::factor(
-            dim,
+    fn factor_once(&mut self, fw: &mut FWs<'_>, iw: &mut IWs<'_>, li: &mut [u32]) -> Option<usize> {
+        let r = ldl::factor(
+            self.lay.dim,
             iw.kp,
             iw.ki,
             fw.kx,
-            iw.parent,
             iw.lp,
             li,
             fw.lx,
@@ -1201,30 +1220,48 @@ impl State<'_, '_> {
             self.lay.n,
             DYN_REG_EPS,
             DYN_REG_DELTA,
-            &mut work,
-        )
+            fw.pe,
+        );
+        self.nreg = r.unwrap_or(1);
+        r
     }
 
-    /// Solves `K sol = rhs` (original ordering; the solution overwrites `rhs`) with iterative refinement against the
-    /// unregularised matrix. Returns false on a non-finite result.
-    fn kkt_solve(fw: &mut FWs<'_>, iw: &IWs<'_>, li: &[u32], lay: &Layout, reg: f64) -> bool {
+    /// Solves `K sol = rhs` (original ordering; the solution overwrites `rhs`) with one step
+    /// of iterative refinement against the unregularised matrix. Returns false on a
+    /// non-finite result.
+    ///
+    /// The residual of the first solution is always measured (one product with K). When the
+    /// last factorisation needed no dynamic regularisation (`checked = false`), `L D Lᵀ` is
+    /// K with the static ε on its diagonal up to rounding, the correction is expected to
+    /// reduce the error and is applied without measuring the corrected residual. After dynamic
+    /// regularisation (`checked = true`) the factor can be far from K, so the corrected
+    /// residual is measured and the correction kept only if it reduced the residual
+    /// (Clarabel's rule). Measured: a solve with the check costs two products with K, one
+    /// without it; the statuses, iteration counts and flights stay those of the checked
+    /// version (docs/solver.md).
+    fn kkt_solve(
+        fw: &mut FWs<'_>,
+        iw: &IWs<'_>,
+        li: &[u32],
+        lay: &Layout,
+        reg: f64,
+        checked: bool,
+    ) -> bool {
         let dim = lay.dim;
         let n = lay.n;
-        for k in 0..dim {
-            fw.pb[k] = fw.rhs[iw.perm[k] as usize];
-        }
-        fw.px.copy_from_slice(fw.pb);
-        ldl::solve(dim, iw.lp, li, fw.lx, fw.dinv, fw.px);
-        let normb = norm_inf(fw.pb);
+        ldl::solve_perm(dim, iw.lp, li, fw.lx, fw.dinv, iw.perm, fw.rhs, fw.px);
+        let normb = norm_inf(fw.rhs);
+        let tol = IR_ABSTOL + IR_RELTOL * normb;
         let residual = |fw: &mut FWs<'_>, from_pe: bool| -> f64 {
             let src: &[f64] = if from_pe { fw.pe } else { fw.px };
             ldl::sym_mul(dim, iw.kp, iw.ki, fw.kx, src, fw.pr);
             let mut nr = 0.0f64;
             for k in 0..dim {
-                let sg = if (iw.perm[k] as usize) < n { 1.0 } else { -1.0 };
+                let pk = iw.perm[k] as usize;
+                let sg = if pk < n { 1.0 } else { -1.0 };
                 // Remove the static regularisation: K_true = K − sign·ε on the diagonal.
                 let kv = fw.pr[k] - sg * reg * src[k];
-                let r = fw.pb[k] - kv;
+                let r = fw.rhs[pk] - kv;
                 fw.pr[k] = r;
                 nr = nr.max(r.abs());
             }
@@ -1232,12 +1269,18 @@ impl State<'_, '_> {
         };
         let mut norme = residual(fw, false);
         for _ in 0..IR_MAX_ITER {
-            if !(norme > IR_ABSTOL + IR_RELTOL * normb) {
+            if !(norme > tol) {
                 break;
             }
             let last = norme;
             // Correction e = K⁻¹ r, candidate pe = px + e.
             ldl::solve(dim, iw.lp, li, fw.lx, fw.dinv, fw.pr);
+            if !checked {
+                for k in 0..dim {
+                    fw.px[k] += fw.pr[k];
+                }
+                break;
+            }
             for k in 0..dim {
                 fw.pe[k] = fw.px[k] + fw.pr[k];
             }
@@ -1363,9 +1406,9 @@ impl State<'_, '_> {
     ) -> Option<(f64, f64)> {
         let (n, m) = (self.lay.n, self.lay.m);
         // t1 = λ \ d_s ; t2 = W t1.
-        for c in self.cones(iw.cones) {
+        for (k, c) in self.cones(iw.cones).enumerate() {
             cones::inv_circ(&c, fw.lam, fw.dsv, fw.t1);
-            let e = fw.eta[cone_index(iw.cones, &c)];
+            let e = fw.eta[k];
             cones::w_mul(&c, fw.w, e, fw.t1, fw.t2, false);
         }
         for i in 0..n {
@@ -1374,7 +1417,7 @@ impl State<'_, '_> {
         for i in 0..m {
             fw.rhs[n + i] = -eta_r * fw.rz[i] + fw.t2[i];
         }
-        if !Self::kkt_solve(fw, iw, li, &self.lay, self.reg) {
+        if !Self::kkt_solve(fw, iw, li, &self.lay, self.reg, self.nreg > 0) {
             return None;
         }
         let (x2, z2) = fw.rhs.split_at(n);
@@ -1390,8 +1433,8 @@ impl State<'_, '_> {
         let den_direct =
             dot(pr.c, fw.x1) + dot(pr.b, fw.z1) - kappa / tau + 2.0 * xi_p_x1 - xi_p_xi;
         let mut quad = 0.0;
-        for c in self.cones(iw.cones) {
-            let e = fw.eta[cone_index(iw.cones, &c)];
+        for (k, c) in self.cones(iw.cones).enumerate() {
+            let e = fw.eta[k];
             cones::h_mul(&c, fw.w, e, fw.z1, fw.t1);
         }
         quad += dot(fw.z1, fw.t1);
@@ -1418,8 +1461,8 @@ impl State<'_, '_> {
             fw.dz[i] = z2[i] + dtau * fw.z1[i];
         }
         // ds = −W(λ \ d_s) − WᵀW dz.
-        for c in self.cones(iw.cones) {
-            let e = fw.eta[cone_index(iw.cones, &c)];
+        for (k, c) in self.cones(iw.cones).enumerate() {
+            let e = fw.eta[k];
             cones::h_mul(&c, fw.w, e, fw.dz, fw.ds);
             for i in c.rows() {
                 fw.ds[i] = -fw.t2[i] - fw.ds[i];
@@ -1474,7 +1517,7 @@ impl State<'_, '_> {
         }
         fw.rhs[..n].fill(0.0);
         fw.rhs[n..].copy_from_slice(self.pr.b);
-        if !Self::kkt_solve(fw, iw, li, &self.lay, self.reg) {
+        if !Self::kkt_solve(fw, iw, li, &self.lay, self.reg, self.nreg > 0) {
             return fail(0, 1.0);
         }
         fw.x.copy_from_slice(&fw.rhs[..n]);
@@ -1485,7 +1528,7 @@ impl State<'_, '_> {
             fw.rhs[i] = -self.pr.c[i];
         }
         fw.rhs[n..].fill(0.0);
-        if !Self::kkt_solve(fw, iw, li, &self.lay, self.reg) {
+        if !Self::kkt_solve(fw, iw, li, &self.lay, self.reg, self.nreg > 0) {
             return fail(0, 1.0);
         }
         fw.z.copy_from_slice(&fw.rhs[n..]);
@@ -1513,6 +1556,7 @@ impl State<'_, '_> {
                 status = Some(SolveStatus::MaxIterations);
                 break;
             }
+
             let mu = (dot(fw.s, fw.z) + tau * kappa) / (nu + 1.0);
             // Scaling.
             let mut ok = true;
@@ -1536,7 +1580,7 @@ impl State<'_, '_> {
                 fw.rhs[i] = -self.pr.c[i];
             }
             fw.rhs[n..].copy_from_slice(self.pr.b);
-            if !Self::kkt_solve(fw, iw, li, &self.lay, self.reg) {
+            if !Self::kkt_solve(fw, iw, li, &self.lay, self.reg, self.nreg > 0) {
                 status = Some(SolveStatus::NumericalError);
                 break;
             }
@@ -1634,21 +1678,6 @@ impl State<'_, '_> {
             tau,
         }
     }
-}
-
-fn cone_index(table: &[u32], c: &ConeSpan) -> usize {
-    // Cones are stored in row order; find by start row (binary search).
-    let nc = table.len() / 3;
-    let (mut lo, mut hi) = (0usize, nc);
-    while lo + 1 < hi {
-        let mid = (lo + hi) / 2;
-        if table[3 * mid + 1] as usize <= c.start {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    lo
 }
 
 /// Clarabel's shift of an initial `s` or `z` into the cone interior.
