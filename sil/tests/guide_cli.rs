@@ -89,3 +89,45 @@ fn clarabel_setup_reuse_matches_fresh_solver() {
     );
     assert!((fresh.tf_s - reused.tf_s).abs() < 1e-3);
 }
+
+/// A crosswind beyond the vehicle's crossrange (8 m/s north at 10 m, 22 m/s aloft, in the
+/// forecast): the linearised subproblems keep needing virtual control far above the
+/// tolerance, and the call ends `Infeasible` by the stagnation exit instead of running to
+/// the 40-iteration limit.
+#[test]
+fn hopeless_crosswind_ends_infeasible_before_the_iteration_limit() {
+    let dir = std::env::temp_dir().join(format!("sil-guide-wind-{}", std::process::id()));
+    let opts = GuideOptions {
+        scenario: None,
+        overrides: vec![
+            "plant.environment.wind.model=power_law".into(),
+            "plant.environment.wind.ref_wind_mps=[0.0,0.0,8.0]".into(),
+            "plant.environment.wind.ref_alt_m=10.0".into(),
+            "plant.environment.wind.exponent=0.142857".into(),
+            "plant.environment.wind.max_alt_m=10000.0".into(),
+        ],
+        json: false,
+        out: dir.clone(),
+        bench: false,
+        bench_runs: 1,
+    };
+    let err = run(&opts).unwrap_err().to_string();
+    assert!(err.contains("Infeasible"), "{err}");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("guide.json")).unwrap()).unwrap();
+    let it = s["iterations"].as_u64().unwrap() as usize;
+    assert!((12..40).contains(&it), "{it} iterations");
+    // The rule that stopped it: over the last 8 solved subproblems the virtual control never
+    // fell below 0.9 x the best before them, and stayed above 100 x vc_tol (1e-6).
+    let vc: Vec<f64> = s["scvx_log"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["solver_status"] == "Solved")
+        .map(|r| r["virtual_control"].as_f64().unwrap())
+        .collect();
+    let (before, last) = vc.split_at(vc.len() - 8);
+    let best = before.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(last.iter().all(|v| *v >= 0.9 * best && *v > 1e-4), "{vc:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -251,6 +251,20 @@ const FILTER_DEFECT_FACTOR: f64 = 100.0;
 /// distance to the target: 10 x 1e-6 is 0.3 m at 30 km).
 const STALL_DEFECT_FACTOR: f64 = 10.0;
 
+/// Stagnation exit: a call whose subproblems have needed virtual control above
+/// `STAGNATION_VC_FACTOR * vc_tol` for `STAGNATION_WINDOW` solved subproblems without the
+/// smallest one shrinking by `STAGNATION_RATIO` ends as `Infeasible` (after at least
+/// `STAGNATION_MIN_ITERATIONS`). Such a call is linearly infeasible far from the tolerance
+/// (the wind has carried the vehicle beyond its crossrange, too little propellant): the
+/// remaining iterations of the limit only halve and double the trust region around it.
+const STAGNATION_VC_FACTOR: f64 = 100.0;
+/// See [`STAGNATION_VC_FACTOR`].
+const STAGNATION_WINDOW: usize = 8;
+/// See [`STAGNATION_VC_FACTOR`].
+const STAGNATION_RATIO: f64 = 0.9;
+/// See [`STAGNATION_VC_FACTOR`].
+const STAGNATION_MIN_ITERATIONS: usize = 12;
+
 /// The aerodynamic cones stop following the iterates once an accepted iterate's nonlinear
 /// defect is below this multiple of `vc_tol` (or after the first rejected step).
 const CONE_FREEZE_DEFECT_FACTOR: f64 = 100.0;
@@ -927,6 +941,10 @@ impl Scvx {
         let mut last_rejected = false;
         let mut accepted_any = false;
         let mut status = GuidanceStatus::IterationLimit;
+        // Smallest virtual control so far that improved on the previous best by the
+        // stagnation ratio, and the number of solved subproblems since.
+        let mut vc_best = f64::INFINITY;
+        let mut vc_since = 0usize;
         for iter_no in 0..st.max_iterations {
             self.stats.iterations = iter_no + 1;
             let cur = self.cur;
@@ -1037,6 +1055,21 @@ impl Scvx {
             rec.step = step;
             rec.virtual_control = vc;
             self.stats.max_virtual_control = vc;
+            if vc < STAGNATION_RATIO * vc_best {
+                vc_best = vc;
+                vc_since = 0;
+            } else {
+                vc_since += 1;
+            }
+            if vc_since >= STAGNATION_WINDOW
+                && iter_no + 1 >= STAGNATION_MIN_ITERATIONS
+                && vc_best > STAGNATION_VC_FACTOR * st.vc_tol
+            {
+                rec.accepted = false;
+                self.stats.log[iter_no] = rec;
+                status = GuidanceStatus::Infeasible;
+                break;
+            }
             if !self.discretise(cand, &veh, &sc, &nd) {
                 rec.accepted = false;
                 self.stats.rejected += 1;
