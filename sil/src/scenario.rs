@@ -800,20 +800,24 @@ mod tests {
         expect.aero_cone_enabled = true;
         expect.aero_cone_deg_kpa = 85.0;
         expect.c_aero = fsw::guidance::CAeroMode::Adapted;
-        expect.cd_table = CdTable::from_points(&[
-            (0.8, 1.1568),
-            (1.0, 1.2608),
-            (1.2, 1.3801),
-            (1.6, 1.5472),
-            (2.0, 1.6381),
-            (2.5, 1.7003),
-            (3.0, 1.7353),
-            (3.5, 1.7569),
-            (4.0, 1.7710),
-            (4.5, 1.7808),
-            (5.0, 1.7878),
-        ])
+        // The drag table is the built-in Newtonian database's C_D(M) at alpha = 180 deg,
+        // rescaled from the database's reference area to the vehicle's (within 1e-4).
+        let db = plant::AeroDatabase::parse(
+            crate::setup::BUILTIN_NEWTONIAN_DB,
+            std::path::Path::new("builtin:newtonian"),
+        )
         .unwrap();
+        let g = &s.guidance;
+        assert_eq!(g.cd_table_mach.len(), 11);
+        for (&mach, &cd) in g.cd_table_mach.iter().zip(&g.cd_table_cd) {
+            let (c, _) = db.lookup(db.xcg_grid()[0], mach, 180.0);
+            let scaled = c.cd * db.s_ref_m2 / expect.s_ref_m2;
+            assert!(
+                (scaled - cd).abs() <= 1e-4,
+                "M {mach}: {cd} vs database {scaled}"
+            );
+        }
+        expect.cd_table = s.guidance_settings().unwrap().cd_table;
         expect.terminal_vertical_thrust = true;
         expect.thrust_margin = 0.1;
         expect.funnel_enabled = true;
