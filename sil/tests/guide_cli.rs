@@ -116,8 +116,8 @@ fn hopeless_crosswind_ends_infeasible_before_the_iteration_limit() {
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("guide.json")).unwrap()).unwrap();
     let it = s["iterations"].as_u64().unwrap() as usize;
-    assert!((12..40).contains(&it), "{it} iterations");
-    // The rule that stopped it: over the last 8 solved subproblems the virtual control never
+    assert!((8..40).contains(&it), "{it} iterations");
+    // The rule that stopped it: over the last 6 solved subproblems the virtual control never
     // fell below 0.9 x the best before them, and stayed above 100 x vc_tol (1e-6).
     let vc: Vec<f64> = s["scvx_log"]
         .as_array()
@@ -126,7 +126,7 @@ fn hopeless_crosswind_ends_infeasible_before_the_iteration_limit() {
         .filter(|r| r["solver_status"] == "Solved")
         .map(|r| r["virtual_control"].as_f64().unwrap())
         .collect();
-    let (before, last) = vc.split_at(vc.len() - 8);
+    let (before, last) = vc.split_at(vc.len() - 6);
     let best = before.iter().copied().fold(f64::INFINITY, f64::min);
     assert!(last.iter().all(|v| *v >= 0.9 * best && *v > 1e-4), "{vc:?}");
     let _ = std::fs::remove_dir_all(&dir);

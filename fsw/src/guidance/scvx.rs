@@ -259,11 +259,16 @@ const STALL_DEFECT_FACTOR: f64 = 10.0;
 /// remaining iterations of the limit only halve and double the trust region around it.
 const STAGNATION_VC_FACTOR: f64 = 100.0;
 /// See [`STAGNATION_VC_FACTOR`].
-const STAGNATION_WINDOW: usize = 8;
+const STAGNATION_WINDOW: usize = 6;
 /// See [`STAGNATION_VC_FACTOR`].
 const STAGNATION_RATIO: f64 = 0.9;
 /// See [`STAGNATION_VC_FACTOR`].
-const STAGNATION_MIN_ITERATIONS: usize = 12;
+const STAGNATION_MIN_ITERATIONS: usize = 8;
+
+/// A call ends in `SolverFailure` after this many consecutive failed subproblems (each
+/// failure halves the trust radius first). In the logged 100-run `all` campaign no call that
+/// converged ever had two failures in a row, while every `SolverFailure` call had three.
+const SUBPROBLEM_FAILURE_LIMIT: usize = 2;
 
 /// The aerodynamic cones stop following the iterates once an accepted iterate's nonlinear
 /// defect is below this multiple of `vc_tol` (or after the first rejected step).
@@ -1002,7 +1007,7 @@ impl Scvx {
                     self.stats.stalled = true;
                     break;
                 }
-                if solver_failures >= 3 {
+                if solver_failures >= SUBPROBLEM_FAILURE_LIMIT {
                     status = GuidanceStatus::SolverFailure;
                     break;
                 }

@@ -452,7 +452,7 @@ impl GuidanceSettings {
             trust_grow: 2.0,
             step_tol: 1.0e-4,
             vc_tol: 1.0e-6,
-            objective_tol: 1.0e-5,
+            objective_tol: 3.0e-5,
             max_iterations: 40,
             substeps: 10,
             warm_start: true,
