@@ -1,7 +1,8 @@
-//! Onboard atmosphere: the two lowest layers of the US Standard Atmosphere 1976 (linear
-//! troposphere to 11 km geopotential, isothermal above, extended to the top of the flight),
-//! written independently of the plant's truth model. Input is geometric altitude, converted
-//! to geopotential with an Earth radius of 6 356 766 m.
+//! Onboard atmosphere for state propagation and control: density, pressure, temperature and
+//! speed of sound from the one onboard model, the US Standard Atmosphere 1976 of
+//! [`crate::guidance::atmos`] (written independently of the plant's truth model). Input is
+//! geometric altitude; the guidance module adds the altitude derivatives its linearisation
+//! needs.
 
 /// Density, pressure, temperature and speed of sound at one altitude.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -16,31 +17,15 @@ pub struct AtmosphereSample {
     pub a_mps: f64,
 }
 
-const R_AIR: f64 = 287.052_87;
-const G0: f64 = 9.806_65;
-const R_EARTH_M: f64 = 6_356_766.0;
-
-/// Onboard atmosphere at geometric altitude `alt_m` (clamped to 0..86 km).
+/// Onboard atmosphere at geometric altitude `alt_m` (the range and clamping of
+/// [`crate::guidance::atmos::sample`]).
 pub fn atmosphere(alt_m: f64) -> AtmosphereSample {
-    let z = alt_m.clamp(0.0, 86_000.0);
-    let h = R_EARTH_M * z / (R_EARTH_M + z);
-    let (t, p) = if h <= 11_000.0 {
-        let t = 288.15 - 0.0065 * h;
-        (t, 101_325.0 * libm::pow(t / 288.15, G0 / (R_AIR * 0.0065)))
-    } else if h <= 20_000.0 {
-        (
-            216.65,
-            22_632.06 * libm::exp(-G0 * (h - 11_000.0) / (R_AIR * 216.65)),
-        )
-    } else {
-        let t = 216.65 + 0.001 * (h - 20_000.0);
-        (t, 5_474.889 * libm::pow(t / 216.65, -G0 / (R_AIR * 0.001)))
-    };
+    let s = crate::guidance::atmos::sample(alt_m);
     AtmosphereSample {
-        rho_kgpm3: p / (R_AIR * t),
-        p_pa: p,
-        t_k: t,
-        a_mps: libm::sqrt(1.4 * R_AIR * t),
+        rho_kgpm3: s.density_kgpm3,
+        p_pa: s.pressure_pa,
+        t_k: s.temperature_k,
+        a_mps: s.sound_speed_mps,
     }
 }
 
@@ -62,5 +47,12 @@ mod tests {
             s25.rho_kgpm3
         );
         assert!((s0.a_mps - 340.294).abs() < 0.01);
+        // Above 32 km geopotential the 2.8 K/km layer (the old three-layer onboard model
+        // extended 1 K/km there): USSA76 at 40 km geometric, 250.35 K, 287.14 Pa,
+        // 3.9957e-3 kg/m3.
+        let s40 = atmosphere(40_000.0);
+        assert!((s40.t_k - 250.35).abs() < 0.01, "{}", s40.t_k);
+        assert!((s40.p_pa / 287.14 - 1.0).abs() < 2e-3, "{}", s40.p_pa);
+        assert!((s40.rho_kgpm3 / 3.9957e-3 - 1.0).abs() < 2e-3);
     }
 }
