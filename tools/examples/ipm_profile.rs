@@ -2,6 +2,7 @@
 //! or of a CBF file (`tools socp --dump-guidance DIR` writes the guidance SOCPs).
 //! `cargo run --release -p tools --example ipm_profile -- 50 200`
 //! `cargo run --release -p tools --example ipm_profile -- DIR/guidance_k50_00.cbf 200`
+//! The last line is a hash of the solution's bits (to check that a change is bit-identical).
 #![allow(clippy::unwrap_used)]
 use fsw::solver::{ConicSolver, IpmSolver};
 fn main() {
@@ -19,6 +20,7 @@ fn main() {
     };
     let mut e = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 18 }>::new());
     let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
+    let c0 = cpu_ns();
     let t0 = std::time::Instant::now();
     let mut it = 0;
     for _ in 0..reps {
@@ -26,9 +28,25 @@ fn main() {
             it = info.iterations;
         }
     }
+    let cpu_ms = (cpu_ns() - c0) as f64 * 1e-6 / reps as f64;
     println!(
-        "{:.3} ms per solve, {it} iterations",
+        "{:.3} ms per solve ({cpu_ms:.3} ms on the CPU), {it} iterations",
         t0.elapsed().as_secs_f64() * 1e3 / reps as f64
     );
     println!("{:?}", e.requirement());
+    // FNV-1a of the solution bits: equal hashes mean bit-identical results.
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    for v in x.iter().chain(&s).chain(&z) {
+        h = (h ^ v.to_bits()).wrapping_mul(0x0100_0000_01b3);
+    }
+    println!("solution hash {h:016x}");
+}
+
+/// Time this thread has run on a CPU, in ns (`/proc/thread-self/schedstat`; 0 elsewhere):
+/// less sensitive than wall time to the other processes of a shared machine.
+fn cpu_ns() -> u64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse().ok())
+        .unwrap_or(0)
 }

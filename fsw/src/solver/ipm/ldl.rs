@@ -37,6 +37,44 @@ fn sparse_dot(idx: &[u32], val: &[f64], y: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
 
+/// [`sparse_dot`] of two interleaved vectors at once (`y[j] = [col0, col1]`): each index and
+/// value of `L` is loaded once for both columns. Per column, the operations and their order
+/// are exactly those of [`sparse_dot`], so the results are bit-identical to two single calls.
+#[inline(always)]
+fn sparse_dot2(idx: &[u32], val: &[f64], y: &[[f64; 2]]) -> [f64; 2] {
+    let n = idx.len().min(val.len());
+    let (idx, val) = (&idx[..n], &val[..n]);
+    let mut a0 = [0.0f64; 4];
+    let mut a1 = [0.0f64; 4];
+    let mut ic = idx.chunks_exact(4);
+    let mut vc = val.chunks_exact(4);
+    for (i, v) in (&mut ic).zip(&mut vc) {
+        let (y0, y1, y2, y3) = (
+            y[i[0] as usize],
+            y[i[1] as usize],
+            y[i[2] as usize],
+            y[i[3] as usize],
+        );
+        a0[0] += v[0] * y0[0];
+        a1[0] += v[0] * y0[1];
+        a0[1] += v[1] * y1[0];
+        a1[1] += v[1] * y1[1];
+        a0[2] += v[2] * y2[0];
+        a1[2] += v[2] * y2[1];
+        a0[3] += v[3] * y3[0];
+        a1[3] += v[3] * y3[1];
+    }
+    for (&i, &v) in ic.remainder().iter().zip(vc.remainder()) {
+        let yi = y[i as usize];
+        a0[0] += v * yi[0];
+        a1[0] += v * yi[1];
+    }
+    [
+        (a0[0] + a0[1]) + (a0[2] + a0[3]),
+        (a1[0] + a1[1]) + (a1[2] + a1[3]),
+    ]
+}
+
 /// Elimination tree of the permuted upper pattern. Returns false if the pattern is not upper
 /// triangular.
 pub(crate) fn etree(
@@ -245,6 +283,112 @@ pub(crate) fn solve_perm(
     backward(dim, lp, li, lx, dinv, x);
 }
 
+/// Two right-hand sides at once: solves `L D Lᵀ x = P b` for `b = b0` and `b = b1` (original
+/// order) into the interleaved `x` (`x[k] = [col0, col1]`, permuted order). Each column gets
+/// exactly the operations of [`solve_perm`], so the results are bit-identical to two calls.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn solve_perm2(
+    dim: usize,
+    lp: &[u32],
+    li: &[u32],
+    lx: &[f64],
+    dinv: &[f64],
+    perm: &[u32],
+    b0: &[f64],
+    b1: &[f64],
+    x: &mut [[f64; 2]],
+) {
+    let dim = dim
+        .min(x.len())
+        .min(dinv.len())
+        .min(perm.len())
+        .min(lp.len().saturating_sub(1));
+    for i in 0..dim {
+        let (a, e) = (lp[i] as usize, lp[i + 1] as usize);
+        let p = perm[i] as usize;
+        let bi0 = b0.get(p).copied().unwrap_or(0.0);
+        let bi1 = b1.get(p).copied().unwrap_or(0.0);
+        let d = sparse_dot2(&li[a..e], &lx[a..e], x);
+        x[i] = [bi0 - d[0], bi1 - d[1]];
+    }
+    backward2(dim, lp, li, lx, dinv, x);
+}
+
+/// [`solve`] for two interleaved right-hand sides (in place, permuted order), bit-identical
+/// per column.
+pub(crate) fn solve2(
+    dim: usize,
+    lp: &[u32],
+    li: &[u32],
+    lx: &[f64],
+    dinv: &[f64],
+    x: &mut [[f64; 2]],
+) {
+    let dim = dim
+        .min(x.len())
+        .min(dinv.len())
+        .min(lp.len().saturating_sub(1));
+    for i in 0..dim {
+        let (a, b) = (lp[i] as usize, lp[i + 1] as usize);
+        let d = sparse_dot2(&li[a..b], &lx[a..b], x);
+        let xi = &mut x[i];
+        xi[0] -= d[0];
+        xi[1] -= d[1];
+    }
+    backward2(dim, lp, li, lx, dinv, x);
+}
+
+/// [`backward`] for two interleaved columns.
+fn backward2(dim: usize, lp: &[u32], li: &[u32], lx: &[f64], dinv: &[f64], x: &mut [[f64; 2]]) {
+    for (v, &d) in x[..dim].iter_mut().zip(&dinv[..dim]) {
+        v[0] *= d;
+        v[1] *= d;
+    }
+    for i in (0..dim).rev() {
+        let (a, b) = (lp[i] as usize, lp[i + 1] as usize);
+        let xi = x[i];
+        for (&j, &l) in li[a..b].iter().zip(&lx[a..b]) {
+            let xj = &mut x[j as usize];
+            xj[0] -= l * xi[0];
+            xj[1] -= l * xi[1];
+        }
+    }
+}
+
+/// [`sym_mul`] for two interleaved columns (`y = K x` per column, bit-identical to two calls).
+pub(crate) fn sym_mul2(
+    dim: usize,
+    kp: &[u32],
+    ki: &[u32],
+    kx: &[f64],
+    x: &[[f64; 2]],
+    y: &mut [[f64; 2]],
+) {
+    y[..dim].fill([0.0; 2]);
+    for j in 0..dim {
+        let (a, b) = (kp[j] as usize, kp[j + 1] as usize);
+        let xj = x[j];
+        let mut acc = [0.0f64; 2];
+        for (&i, &v) in ki[a..b].iter().zip(&kx[a..b]) {
+            let i = i as usize;
+            if i != j {
+                let yi = &mut y[i];
+                yi[0] += v * xj[0];
+                yi[1] += v * xj[1];
+                let xi = x[i];
+                acc[0] += v * xi[0];
+                acc[1] += v * xi[1];
+            } else {
+                acc[0] += v * xj[0];
+                acc[1] += v * xj[1];
+            }
+        }
+        let yj = &mut y[j];
+        yj[0] += acc[0];
+        yj[1] += acc[1];
+    }
+}
+
 /// `y = K x` for symmetric `K` given by its upper triangle.
 pub(crate) fn sym_mul(dim: usize, kp: &[u32], ki: &[u32], kx: &[f64], x: &[f64], y: &mut [f64]) {
     y[..dim].fill(0.0);
@@ -357,6 +501,75 @@ mod tests {
         sym_mul(dim, &kp, &ki, &kx, &x, &mut kx_);
         for k in 0..dim {
             assert!((kx_[k] - b[perm[k] as usize]).abs() < 1e-12);
+        }
+    }
+
+    /// The two-column kernels give, per column, exactly (bit for bit) what the single-column
+    /// ones give, on seeded random quasi-definite matrices with a random ordering.
+    #[test]
+    fn two_column_solves_are_bit_identical_to_single_ones() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..30 {
+            let dim = 4 + case % 23;
+            let np = dim / 2;
+            // A seeded permutation (Fisher–Yates), so that primal and dual pivots are mixed.
+            let mut perm: Vec<u32> = (0..dim as u32).collect();
+            for i in (1..dim).rev() {
+                let j = (rnd() * (i + 1) as f64) as usize % (i + 1);
+                perm.swap(i, j);
+            }
+            let (mut kp, mut ki, mut kx) = (vec![0u32], Vec::new(), Vec::new());
+            for j in 0..dim {
+                for i in 0..j {
+                    if rnd() < 0.3 {
+                        ki.push(i as u32);
+                        kx.push(rnd() - 0.5);
+                    }
+                }
+                ki.push(j as u32);
+                let primal = (perm[j] as usize) < np;
+                kx.push(if primal { 3.0 + rnd() } else { -3.0 - rnd() } * dim as f64);
+                kp.push(ki.len() as u32);
+            }
+            let (lp, li, lx, dinv) = ldl(&kp, &ki, &kx, &perm, np);
+            let b0: Vec<f64> = (0..dim).map(|_| rnd() - 0.5).collect();
+            let b1: Vec<f64> = (0..dim).map(|_| 1e3 * (rnd() - 0.5)).collect();
+            let (mut x0, mut x1) = (vec![0.0; dim], vec![0.0; dim]);
+            solve_perm(dim, &lp, &li, &lx, &dinv, &perm, &b0, &mut x0);
+            solve_perm(dim, &lp, &li, &lx, &dinv, &perm, &b1, &mut x1);
+            let mut x2 = vec![[0.0; 2]; dim];
+            solve_perm2(dim, &lp, &li, &lx, &dinv, &perm, &b0, &b1, &mut x2);
+            for k in 0..dim {
+                assert_eq!(x2[k][0].to_bits(), x0[k].to_bits(), "case {case}");
+                assert_eq!(x2[k][1].to_bits(), x1[k].to_bits(), "case {case}");
+            }
+            let (mut y0, mut y1) = (vec![0.0; dim], vec![0.0; dim]);
+            sym_mul(dim, &kp, &ki, &kx, &x0, &mut y0);
+            sym_mul(dim, &kp, &ki, &kx, &x1, &mut y1);
+            let mut y2 = vec![[0.0; 2]; dim];
+            sym_mul2(dim, &kp, &ki, &kx, &x2, &mut y2);
+            for k in 0..dim {
+                assert_eq!(y2[k][0].to_bits(), y0[k].to_bits(), "case {case}");
+                assert_eq!(y2[k][1].to_bits(), y1[k].to_bits(), "case {case}");
+            }
+            solve(dim, &lp, &li, &lx, &dinv, &mut y0);
+            solve(dim, &lp, &li, &lx, &dinv, &mut y1);
+            solve2(dim, &lp, &li, &lx, &dinv, &mut y2);
+            for k in 0..dim {
+                assert_eq!(y2[k][0].to_bits(), y0[k].to_bits(), "case {case}");
+                assert_eq!(y2[k][1].to_bits(), y1[k].to_bits(), "case {case}");
+                // And the solve is a solve: K x = P b.
+                assert!(
+                    (x0[k] - y0[k]).abs() < 1e-9 * (1.0 + x0[k].abs()),
+                    "case {case}"
+                );
+            }
         }
     }
 

@@ -102,7 +102,7 @@ pub const fn workspace_f64_len(
     // (A is scaled on the fly: `nnz_a` stays in the signature for the family's sake.)
     let _ = nnz_a;
     let scaled = 2 * n + 2 * m + nnz_p;
-    nnz_kkt + nnz_l + 5 * dim + 6 * n + 11 * m + ncones + scaled
+    nnz_kkt + nnz_l + 7 * dim + 5 * n + 10 * m + ncones + scaled
 }
 
 /// 32-bit integers needed (after setup) by a problem with `nnz_a` entries in `A`, `nnz_p` in
@@ -165,17 +165,14 @@ impl Layout {
             self.nnz_l,  // lx
             dim,         // dinv
             dim,         // rhs
-            dim,         // px
-            dim,         // pr
-            dim,         // pe
+            4 * dim,     // kb
             n,           // x
             m,           // s
             m,           // z
             n,           // dx
             m,           // ds
             m,           // dz
-            n,           // x1
-            m,           // z1
+            dim,         // xz1
             n,           // rx
             m,           // rz
             m,           // w
@@ -219,7 +216,7 @@ impl Layout {
     }
 }
 
-const F_SEGMENTS: usize = 30;
+const F_SEGMENTS: usize = 27;
 
 /// Mutable views of the float workspace.
 struct FWs<'a> {
@@ -227,17 +224,19 @@ struct FWs<'a> {
     lx: &'a mut [f64],
     dinv: &'a mut [f64],
     rhs: &'a mut [f64],
-    px: &'a mut [f64],
-    pr: &'a mut [f64],
-    pe: &'a mut [f64],
+    /// KKT-solve scratch (4 dim): the factorisation's zeroed accumulator, the single solve's
+    /// solution, residual and candidate, or the two-column solve's interleaved solution and
+    /// residual.
+    kb: &'a mut [f64],
     x: &'a mut [f64],
     s: &'a mut [f64],
     z: &'a mut [f64],
     dx: &'a mut [f64],
     ds: &'a mut [f64],
     dz: &'a mut [f64],
-    x1: &'a mut [f64],
-    z1: &'a mut [f64],
+    /// `[x1; z1]`, the solution of `K [x1; z1] = [−c; b]` (also the second right-hand side
+    /// of the initial point).
+    xz1: &'a mut [f64],
     rx: &'a mut [f64],
     rz: &'a mut [f64],
     w: &'a mut [f64],
@@ -280,32 +279,29 @@ impl<'a> FWs<'a> {
             lx: take(&mut r, l[1]),
             dinv: take(&mut r, l[2]),
             rhs: take(&mut r, l[3]),
-            px: take(&mut r, l[4]),
-            pr: take(&mut r, l[5]),
-            pe: take(&mut r, l[6]),
-            x: take(&mut r, l[7]),
-            s: take(&mut r, l[8]),
-            z: take(&mut r, l[9]),
-            dx: take(&mut r, l[10]),
-            ds: take(&mut r, l[11]),
-            dz: take(&mut r, l[12]),
-            x1: take(&mut r, l[13]),
-            z1: take(&mut r, l[14]),
-            rx: take(&mut r, l[15]),
-            rz: take(&mut r, l[16]),
-            w: take(&mut r, l[17]),
-            lam: take(&mut r, l[18]),
-            dsv: take(&mut r, l[19]),
-            t1: take(&mut r, l[20]),
-            t2: take(&mut r, l[21]),
-            pxi: take(&mut r, l[22]),
-            tx: take(&mut r, l[23]),
-            eta: take(&mut r, l[24]),
-            dsc: take(&mut r, l[25]),
-            esc: take(&mut r, l[26]),
-            sp: take(&mut r, l[27]),
-            sc: take(&mut r, l[28]),
-            sb: take(&mut r, l[29]),
+            kb: take(&mut r, l[4]),
+            x: take(&mut r, l[5]),
+            s: take(&mut r, l[6]),
+            z: take(&mut r, l[7]),
+            dx: take(&mut r, l[8]),
+            ds: take(&mut r, l[9]),
+            dz: take(&mut r, l[10]),
+            xz1: take(&mut r, l[11]),
+            rx: take(&mut r, l[12]),
+            rz: take(&mut r, l[13]),
+            w: take(&mut r, l[14]),
+            lam: take(&mut r, l[15]),
+            dsv: take(&mut r, l[16]),
+            t1: take(&mut r, l[17]),
+            t2: take(&mut r, l[18]),
+            pxi: take(&mut r, l[19]),
+            tx: take(&mut r, l[20]),
+            eta: take(&mut r, l[21]),
+            dsc: take(&mut r, l[22]),
+            esc: take(&mut r, l[23]),
+            sp: take(&mut r, l[24]),
+            sc: take(&mut r, l[25]),
+            sb: take(&mut r, l[26]),
         }
     }
 }
@@ -1220,25 +1216,14 @@ impl State<'_, '_> {
             self.lay.n,
             DYN_REG_EPS,
             DYN_REG_DELTA,
-            fw.pe,
+            fw.kb,
         );
         self.nreg = r.unwrap_or(1);
         r
     }
 
-    /// Solves `K sol = rhs` (original ordering; the solution overwrites `rhs`) with one step
-    /// of iterative refinement against the unregularised matrix. Returns false on a
-    /// non-finite result.
-    ///
-    /// The residual of the first solution is always measured (one product with K). When the
-    /// last factorisation needed no dynamic regularisation (`checked = false`), `L D Lᵀ` is
-    /// K with the static ε on its diagonal up to rounding, the correction is expected to
-    /// reduce the error and is applied without measuring the corrected residual. After dynamic
-    /// regularisation (`checked = true`) the factor can be far from K, so the corrected
-    /// residual is measured and the correction kept only if it reduced the residual
-    /// (Clarabel's rule). Measured: a solve with the check costs two products with K, one
-    /// without it; the statuses, iteration counts and flights stay those of the checked
-    /// version (docs/solver.md).
+    /// Solves `K sol = rhs` for `fw.rhs` (original ordering; the solution overwrites it); see
+    /// [`kkt_solve`].
     fn kkt_solve(
         fw: &mut FWs<'_>,
         iw: &IWs<'_>,
@@ -1247,57 +1232,27 @@ impl State<'_, '_> {
         reg: f64,
         checked: bool,
     ) -> bool {
-        let dim = lay.dim;
-        let n = lay.n;
-        ldl::solve_perm(dim, iw.lp, li, fw.lx, fw.dinv, iw.perm, fw.rhs, fw.px);
-        let normb = norm_inf(fw.rhs);
-        let tol = IR_ABSTOL + IR_RELTOL * normb;
-        let residual = |fw: &mut FWs<'_>, from_pe: bool| -> f64 {
-            let src: &[f64] = if from_pe { fw.pe } else { fw.px };
-            ldl::sym_mul(dim, iw.kp, iw.ki, fw.kx, src, fw.pr);
-            let mut nr = 0.0f64;
-            for k in 0..dim {
-                let pk = iw.perm[k] as usize;
-                let sg = if pk < n { 1.0 } else { -1.0 };
-                // Remove the static regularisation: K_true = K − sign·ε on the diagonal.
-                let kv = fw.pr[k] - sg * reg * src[k];
-                let r = fw.rhs[pk] - kv;
-                fw.pr[k] = r;
-                nr = nr.max(r.abs());
-            }
-            nr
-        };
-        let mut norme = residual(fw, false);
-        for _ in 0..IR_MAX_ITER {
-            if !(norme > tol) {
-                break;
-            }
-            let last = norme;
-            // Correction e = K⁻¹ r, candidate pe = px + e.
-            ldl::solve(dim, iw.lp, li, fw.lx, fw.dinv, fw.pr);
-            if !checked {
-                for k in 0..dim {
-                    fw.px[k] += fw.pr[k];
-                }
-                break;
-            }
-            for k in 0..dim {
-                fw.pe[k] = fw.px[k] + fw.pr[k];
-            }
-            norme = residual(fw, true);
-            let ratio = last / norme;
-            if ratio < IR_STOP_RATIO {
-                if ratio > 1.0 {
-                    fw.px.copy_from_slice(fw.pe);
-                }
-                break;
-            }
-            fw.px.copy_from_slice(fw.pe);
+        let k = Kkt::of([fw.kx, fw.lx, fw.dinv], iw, li, lay, reg);
+        kkt_solve(&k, fw.kb, fw.rhs, checked)
+    }
+
+    /// Solves `K sol = rhs` for the two right-hand sides `fw.rhs` and `fw.xz1` (each
+    /// overwritten by its solution); see [`kkt_solve2`].
+    fn kkt_solve2(
+        fw: &mut FWs<'_>,
+        iw: &IWs<'_>,
+        li: &[u32],
+        lay: &Layout,
+        reg: f64,
+        checked: bool,
+    ) -> bool {
+        let k = Kkt::of([fw.kx, fw.lx, fw.dinv], iw, li, lay, reg);
+        if checked {
+            // After dynamic regularisation: the measured rule, one column at a time.
+            kkt_solve(&k, fw.kb, fw.rhs, true) && kkt_solve(&k, fw.kb, fw.xz1, true)
+        } else {
+            kkt_solve2(&k, fw.kb, fw.rhs, fw.xz1)
         }
-        for k in 0..dim {
-            fw.rhs[iw.perm[k] as usize] = fw.px[k];
-        }
-        fw.rhs.iter().all(|v| v.is_finite())
     }
 
     fn degree(&self, table: &[u32]) -> f64 {
@@ -1404,6 +1359,16 @@ impl State<'_, '_> {
         tau: f64,
         kappa: f64,
     ) -> Option<(f64, f64)> {
+        self.newton_rhs(fw, iw, eta_r);
+        if !Self::kkt_solve(fw, iw, li, &self.lay, self.reg, self.nreg > 0) {
+            return None;
+        }
+        self.newton_finish(fw, iw, d_tau, d_kappa, tau, kappa)
+    }
+
+    /// The Newton step's KKT right-hand side into `fw.rhs` (and `t1 = λ \ d_s`,
+    /// `t2 = W t1`).
+    fn newton_rhs(&self, fw: &mut FWs<'_>, iw: &IWs<'_>, eta_r: f64) {
         let (n, m) = (self.lay.n, self.lay.m);
         // t1 = λ \ d_s ; t2 = W t1.
         for (k, c) in self.cones(iw.cones).enumerate() {
@@ -1417,31 +1382,41 @@ impl State<'_, '_> {
         for i in 0..m {
             fw.rhs[n + i] = -eta_r * fw.rz[i] + fw.t2[i];
         }
-        if !Self::kkt_solve(fw, iw, li, &self.lay, self.reg, self.nreg > 0) {
-            return None;
-        }
+    }
+
+    /// The rest of the Newton step once `fw.rhs` holds the KKT solution `[x2; z2]`.
+    fn newton_finish(
+        &self,
+        fw: &mut FWs<'_>,
+        iw: &IWs<'_>,
+        d_tau: f64,
+        d_kappa: f64,
+        tau: f64,
+        kappa: f64,
+    ) -> Option<(f64, f64)> {
+        let (n, m) = (self.lay.n, self.lay.m);
         let (x2, z2) = fw.rhs.split_at(n);
+        let (x1, z1) = fw.xz1.split_at(n);
         let pr = self.pr;
         // ξ = x/τ; pxi = P ξ (precomputed by the caller).
         let xi_p_x2 = dot(fw.pxi, x2);
-        let xi_p_x1 = dot(fw.pxi, fw.x1);
+        let xi_p_x1 = dot(fw.pxi, x1);
         let xi_p_xi = dot(fw.pxi, fw.x) / tau;
         let num = -d_tau + d_kappa / tau - dot(pr.c, x2) - dot(pr.b, z2) - 2.0 * xi_p_x2;
         // den = cᵀx1 + bᵀz1 − κ/τ + 2ξᵀPx1 − ξᵀPξ. With K [x1; z1] = [−c; b] exactly it equals
         // −(x1 − ξ)ᵀP(x1 − ξ) − z1ᵀWᵀWz1 − κ/τ < 0; when an ill-conditioned KKT solve makes
         // the direct form non-negative, the second form is used instead.
-        let den_direct =
-            dot(pr.c, fw.x1) + dot(pr.b, fw.z1) - kappa / tau + 2.0 * xi_p_x1 - xi_p_xi;
+        let den_direct = dot(pr.c, x1) + dot(pr.b, z1) - kappa / tau + 2.0 * xi_p_x1 - xi_p_xi;
         let mut quad = 0.0;
         for (k, c) in self.cones(iw.cones).enumerate() {
             let e = fw.eta[k];
-            cones::h_mul(&c, fw.w, e, fw.z1, fw.t1);
+            cones::h_mul(&c, fw.w, e, z1, fw.t1);
         }
-        quad += dot(fw.z1, fw.t1);
+        quad += dot(z1, fw.t1);
         if let Some(p) = &pr.p {
             // (x1 − ξ) into tx, then its P-norm.
             for i in 0..n {
-                fw.tx[i] = fw.x1[i] - fw.x[i] / tau;
+                fw.tx[i] = x1[i] - fw.x[i] / tau;
             }
             quad += p_quad(p, fw.tx);
         }
@@ -1455,10 +1430,10 @@ impl State<'_, '_> {
         }
         let dtau = num / den;
         for i in 0..n {
-            fw.dx[i] = x2[i] + dtau * fw.x1[i];
+            fw.dx[i] = x2[i] + dtau * x1[i];
         }
         for i in 0..m {
-            fw.dz[i] = z2[i] + dtau * fw.z1[i];
+            fw.dz[i] = z2[i] + dtau * z1[i];
         }
         // ds = −W(λ \ d_s) − WᵀW dz.
         for (k, c) in self.cones(iw.cones).enumerate() {
@@ -1515,23 +1490,21 @@ impl State<'_, '_> {
         if !self.factor(fw, iw, li, true) {
             return fail(0, 1.0);
         }
+        // K [x; −s] = [0; b] and K [·; z] = [−c; 0], as one two-column solve.
         fw.rhs[..n].fill(0.0);
         fw.rhs[n..].copy_from_slice(self.pr.b);
-        if !Self::kkt_solve(fw, iw, li, &self.lay, self.reg, self.nreg > 0) {
+        for i in 0..n {
+            fw.xz1[i] = -self.pr.c[i];
+        }
+        fw.xz1[n..].fill(0.0);
+        if !Self::kkt_solve2(fw, iw, li, &self.lay, self.reg, self.nreg > 0) {
             return fail(0, 1.0);
         }
         fw.x.copy_from_slice(&fw.rhs[..n]);
         for i in 0..m {
             fw.s[i] = -fw.rhs[n + i];
         }
-        for i in 0..n {
-            fw.rhs[i] = -self.pr.c[i];
-        }
-        fw.rhs[n..].fill(0.0);
-        if !Self::kkt_solve(fw, iw, li, &self.lay, self.reg, self.nreg > 0) {
-            return fail(0, 1.0);
-        }
-        fw.z.copy_from_slice(&fw.rhs[n..]);
+        fw.z.copy_from_slice(&fw.xz1[n..]);
         let nu = self.degree(iw.cones);
         shift_to_interior(self, iw.cones, fw.s, nu);
         shift_to_interior(self, iw.cones, fw.z, nu);
@@ -1575,29 +1548,28 @@ impl State<'_, '_> {
                 status = Some(SolveStatus::NumericalError);
                 break;
             }
-            // Constant part: K [x1; z1] = [−c; b].
+            // Constant part K [x1; z1] = [−c; b] and the affine step's solve (d_s = λ∘λ,
+            // d_κ = τκ), as one two-column solve.
             for i in 0..n {
-                fw.rhs[i] = -self.pr.c[i];
+                fw.xz1[i] = -self.pr.c[i];
             }
-            fw.rhs[n..].copy_from_slice(self.pr.b);
-            if !Self::kkt_solve(fw, iw, li, &self.lay, self.reg, self.nreg > 0) {
+            fw.xz1[n..].copy_from_slice(self.pr.b);
+            for c in self.cones(iw.cones) {
+                cones::circ(&c, fw.lam, fw.lam, fw.dsv);
+            }
+            self.newton_rhs(fw, iw, 1.0);
+            if !Self::kkt_solve2(fw, iw, li, &self.lay, self.reg, self.nreg > 0) {
                 status = Some(SolveStatus::NumericalError);
                 break;
             }
-            fw.x1.copy_from_slice(&fw.rhs[..n]);
-            fw.z1.copy_from_slice(&fw.rhs[n..]);
             // P ξ with ξ = x/τ.
             fw.pxi.fill(0.0);
             p_mul_add(&self.pr.p, fw.x, fw.pxi);
             for v in fw.pxi.iter_mut() {
                 *v /= tau;
             }
-            // Affine step: d_s = λ∘λ, d_κ = τκ.
-            for c in self.cones(iw.cones) {
-                cones::circ(&c, fw.lam, fw.lam, fw.dsv);
-            }
             let Some((dtau_a, dkappa_a)) =
-                self.newton(fw, iw, li, 1.0, rtau, tau * kappa, tau, kappa)
+                self.newton_finish(fw, iw, rtau, tau * kappa, tau, kappa)
             else {
                 status = Some(SolveStatus::NumericalError);
                 break;
@@ -1678,6 +1650,166 @@ impl State<'_, '_> {
             tau,
         }
     }
+}
+
+/// The factored KKT system, borrowed for the solves.
+struct Kkt<'a> {
+    dim: usize,
+    n: usize,
+    reg: f64,
+    kp: &'a [u32],
+    ki: &'a [u32],
+    kx: &'a [f64],
+    lp: &'a [u32],
+    li: &'a [u32],
+    lx: &'a [f64],
+    dinv: &'a [f64],
+    perm: &'a [u32],
+}
+
+impl<'a> Kkt<'a> {
+    /// `[kx, lx, dinv]` are the KKT values, the factor and the inverse pivots.
+    fn of(f: [&'a [f64]; 3], iw: &'a IWs<'_>, li: &'a [u32], lay: &Layout, reg: f64) -> Self {
+        let [kx, lx, dinv] = f;
+        Self {
+            dim: lay.dim,
+            n: lay.n,
+            reg,
+            kp: iw.kp,
+            ki: iw.ki,
+            kx,
+            lp: iw.lp,
+            li,
+            lx,
+            dinv,
+            perm: iw.perm,
+        }
+    }
+
+    /// Sign of the regularisation of permuted row `k` (+1 primal, −1 dual).
+    #[inline(always)]
+    fn sign(&self, pk: usize) -> f64 {
+        if pk < self.n { 1.0 } else { -1.0 }
+    }
+}
+
+/// Solves `K sol = rhs` (original ordering; the solution overwrites `rhs`, length `dim`)
+/// with one step of iterative refinement against the unregularised matrix, using `kb`
+/// (length ≥ 3 dim) as scratch. Returns false on a non-finite result.
+///
+/// The residual of the first solution is always measured (one product with K). When the
+/// last factorisation needed no dynamic regularisation (`checked = false`), `L D Lᵀ` is
+/// K with the static ε on its diagonal up to rounding, the correction is expected to
+/// reduce the error and is applied without measuring the corrected residual. After dynamic
+/// regularisation (`checked = true`) the factor can be far from K, so the corrected
+/// residual is measured and the correction kept only if it reduced the residual
+/// (Clarabel's rule). Measured: a solve with the check costs two products with K, one
+/// without it; the statuses, iteration counts and flights stay those of the checked
+/// version (docs/solver.md).
+fn kkt_solve(k: &Kkt<'_>, kb: &mut [f64], rhs: &mut [f64], checked: bool) -> bool {
+    let dim = k.dim.min(rhs.len()).min(kb.len() / 3);
+    let (px, rest) = kb.split_at_mut(dim);
+    let (pr, rest) = rest.split_at_mut(dim);
+    let pe = &mut rest[..dim];
+    ldl::solve_perm(dim, k.lp, k.li, k.lx, k.dinv, k.perm, rhs, px);
+    let normb = norm_inf(rhs);
+    let tol = IR_ABSTOL + IR_RELTOL * normb;
+    let residual = |src: &[f64], pr: &mut [f64], rhs: &[f64]| -> f64 {
+        ldl::sym_mul(dim, k.kp, k.ki, k.kx, src, pr);
+        let mut nr = 0.0f64;
+        for ((p, &pk), &sv) in pr.iter_mut().zip(&k.perm[..dim]).zip(src) {
+            let pk = pk as usize;
+            // Remove the static regularisation: K_true = K − sign·ε on the diagonal.
+            let kv = *p - k.sign(pk) * k.reg * sv;
+            let r = rhs.get(pk).copied().unwrap_or(0.0) - kv;
+            *p = r;
+            nr = nr.max(r.abs());
+        }
+        nr
+    };
+    let mut norme = residual(px, pr, rhs);
+    for _ in 0..IR_MAX_ITER {
+        if !(norme > tol) {
+            break;
+        }
+        let last = norme;
+        // Correction e = K⁻¹ r, candidate pe = px + e.
+        ldl::solve(dim, k.lp, k.li, k.lx, k.dinv, pr);
+        if !checked {
+            for (x, &e) in px.iter_mut().zip(pr.iter()) {
+                *x += e;
+            }
+            break;
+        }
+        for ((c, &x), &e) in pe.iter_mut().zip(px.iter()).zip(pr.iter()) {
+            *c = x + e;
+        }
+        norme = residual(pe, pr, rhs);
+        let ratio = last / norme;
+        if ratio < IR_STOP_RATIO {
+            if ratio > 1.0 {
+                px.copy_from_slice(pe);
+            }
+            break;
+        }
+        px.copy_from_slice(pe);
+    }
+    for (&pk, &x) in k.perm[..dim].iter().zip(px.iter()) {
+        if let Some(r) = rhs.get_mut(pk as usize) {
+            *r = x;
+        }
+    }
+    rhs.iter().all(|v| v.is_finite())
+}
+
+/// [`kkt_solve`] (unchecked rule) of two right-hand sides `rhs0` and `rhs1` with the same
+/// factor, as one two-column block: each entry of `L` and `K` is loaded once for both
+/// columns. Every column gets exactly the operations of [`kkt_solve`], so the solutions are
+/// bit-identical to two single solves. `kb` (length ≥ 4 dim) holds the interleaved
+/// solutions and residuals.
+fn kkt_solve2(k: &Kkt<'_>, kb: &mut [f64], rhs0: &mut [f64], rhs1: &mut [f64]) -> bool {
+    let dim = k.dim.min(rhs0.len()).min(rhs1.len()).min(kb.len() / 4);
+    let (xb, rb) = kb[..4 * dim].split_at_mut(2 * dim);
+    let (px, _) = xb.as_chunks_mut::<2>();
+    let (pr, _) = rb.as_chunks_mut::<2>();
+    ldl::solve_perm2(dim, k.lp, k.li, k.lx, k.dinv, k.perm, rhs0, rhs1, px);
+    let tol0 = IR_ABSTOL + IR_RELTOL * norm_inf(rhs0);
+    let tol1 = IR_ABSTOL + IR_RELTOL * norm_inf(rhs1);
+    ldl::sym_mul2(dim, k.kp, k.ki, k.kx, px, pr);
+    let (mut n0, mut n1) = (0.0f64, 0.0f64);
+    for ((p, &pk), sv) in pr.iter_mut().zip(&k.perm[..dim]).zip(px.iter()) {
+        let pk = pk as usize;
+        let sg = k.sign(pk);
+        let kv0 = p[0] - sg * k.reg * sv[0];
+        let kv1 = p[1] - sg * k.reg * sv[1];
+        let r0 = rhs0.get(pk).copied().unwrap_or(0.0) - kv0;
+        let r1 = rhs1.get(pk).copied().unwrap_or(0.0) - kv1;
+        *p = [r0, r1];
+        n0 = n0.max(r0.abs());
+        n1 = n1.max(r1.abs());
+    }
+    let (c0, c1) = (n0 > tol0, n1 > tol1);
+    if c0 || c1 {
+        ldl::solve2(dim, k.lp, k.li, k.lx, k.dinv, pr);
+        for (x, e) in px.iter_mut().zip(pr.iter()) {
+            if c0 {
+                x[0] += e[0];
+            }
+            if c1 {
+                x[1] += e[1];
+            }
+        }
+    }
+    for (&pk, x) in k.perm[..dim].iter().zip(px.iter()) {
+        let pk = pk as usize;
+        if let Some(r) = rhs0.get_mut(pk) {
+            *r = x[0];
+        }
+        if let Some(r) = rhs1.get_mut(pk) {
+            *r = x[1];
+        }
+    }
+    rhs0.iter().chain(rhs1.iter()).all(|v| v.is_finite())
 }
 
 /// Clarabel's shift of an initial `s` or `z` into the cone interior.
