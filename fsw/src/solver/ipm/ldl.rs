@@ -37,11 +37,19 @@ fn sparse_dot(idx: &[u32], val: &[f64], y: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
 
-/// [`sparse_dot`] of two interleaved vectors at once (`y[j] = [col0, col1]`): each index and
-/// value of `L` is loaded once for both columns. Per column, the operations and their order
-/// are exactly those of [`sparse_dot`], so the results are bit-identical to two single calls.
+/// Entry `j` of an interleaved two-column vector (`y[2j]`, `y[2j + 1]`).
 #[inline(always)]
-fn sparse_dot2(idx: &[u32], val: &[f64], y: &[[f64; 2]]) -> [f64; 2] {
+fn at2(y: &[f64], j: usize) -> [f64; 2] {
+    let j = 2 * j;
+    [y[j], y[j + 1]]
+}
+
+/// [`sparse_dot`] of two interleaved vectors at once (`y[2j]` column 0, `y[2j + 1]`
+/// column 1): each index and value of `L` is loaded once for both columns. Per column, the
+/// operations and their order are exactly those of [`sparse_dot`], so the results are
+/// bit-identical to two single calls.
+#[inline(always)]
+fn sparse_dot2(idx: &[u32], val: &[f64], y: &[f64]) -> [f64; 2] {
     let n = idx.len().min(val.len());
     let (idx, val) = (&idx[..n], &val[..n]);
     let mut a0 = [0.0f64; 4];
@@ -50,10 +58,10 @@ fn sparse_dot2(idx: &[u32], val: &[f64], y: &[[f64; 2]]) -> [f64; 2] {
     let mut vc = val.chunks_exact(4);
     for (i, v) in (&mut ic).zip(&mut vc) {
         let (y0, y1, y2, y3) = (
-            y[i[0] as usize],
-            y[i[1] as usize],
-            y[i[2] as usize],
-            y[i[3] as usize],
+            at2(y, i[0] as usize),
+            at2(y, i[1] as usize),
+            at2(y, i[2] as usize),
+            at2(y, i[3] as usize),
         );
         a0[0] += v[0] * y0[0];
         a1[0] += v[0] * y0[1];
@@ -65,7 +73,7 @@ fn sparse_dot2(idx: &[u32], val: &[f64], y: &[[f64; 2]]) -> [f64; 2] {
         a1[3] += v[3] * y3[1];
     }
     for (&i, &v) in ic.remainder().iter().zip(vc.remainder()) {
-        let yi = y[i as usize];
+        let yi = at2(y, i as usize);
         a0[0] += v * yi[0];
         a1[0] += v * yi[1];
     }
@@ -284,8 +292,9 @@ pub(crate) fn solve_perm(
 }
 
 /// Two right-hand sides at once: solves `L D Lᵀ x = P b` for `b = b0` and `b = b1` (original
-/// order) into the interleaved `x` (`x[k] = [col0, col1]`, permuted order). Each column gets
-/// exactly the operations of [`solve_perm`], so the results are bit-identical to two calls.
+/// order) into the interleaved `x` (length 2 dim: `x[2k]` column 0, `x[2k + 1]` column 1,
+/// permuted order). Each column gets exactly the operations of [`solve_perm`], so the
+/// results are bit-identical to two calls.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn solve_perm2(
     dim: usize,
@@ -296,10 +305,10 @@ pub(crate) fn solve_perm2(
     perm: &[u32],
     b0: &[f64],
     b1: &[f64],
-    x: &mut [[f64; 2]],
+    x: &mut [f64],
 ) {
     let dim = dim
-        .min(x.len())
+        .min(x.len() / 2)
         .min(dinv.len())
         .min(perm.len())
         .min(lp.len().saturating_sub(1));
@@ -309,73 +318,58 @@ pub(crate) fn solve_perm2(
         let bi0 = b0.get(p).copied().unwrap_or(0.0);
         let bi1 = b1.get(p).copied().unwrap_or(0.0);
         let d = sparse_dot2(&li[a..e], &lx[a..e], x);
-        x[i] = [bi0 - d[0], bi1 - d[1]];
+        x[2 * i] = bi0 - d[0];
+        x[2 * i + 1] = bi1 - d[1];
     }
     backward2(dim, lp, li, lx, dinv, x);
 }
 
 /// [`solve`] for two interleaved right-hand sides (in place, permuted order), bit-identical
 /// per column.
-pub(crate) fn solve2(
-    dim: usize,
-    lp: &[u32],
-    li: &[u32],
-    lx: &[f64],
-    dinv: &[f64],
-    x: &mut [[f64; 2]],
-) {
+pub(crate) fn solve2(dim: usize, lp: &[u32], li: &[u32], lx: &[f64], dinv: &[f64], x: &mut [f64]) {
     let dim = dim
-        .min(x.len())
+        .min(x.len() / 2)
         .min(dinv.len())
         .min(lp.len().saturating_sub(1));
     for i in 0..dim {
         let (a, b) = (lp[i] as usize, lp[i + 1] as usize);
         let d = sparse_dot2(&li[a..b], &lx[a..b], x);
-        let xi = &mut x[i];
-        xi[0] -= d[0];
-        xi[1] -= d[1];
+        x[2 * i] -= d[0];
+        x[2 * i + 1] -= d[1];
     }
     backward2(dim, lp, li, lx, dinv, x);
 }
 
 /// [`backward`] for two interleaved columns.
-fn backward2(dim: usize, lp: &[u32], li: &[u32], lx: &[f64], dinv: &[f64], x: &mut [[f64; 2]]) {
-    for (v, &d) in x[..dim].iter_mut().zip(&dinv[..dim]) {
+fn backward2(dim: usize, lp: &[u32], li: &[u32], lx: &[f64], dinv: &[f64], x: &mut [f64]) {
+    for (v, &d) in x[..2 * dim].chunks_exact_mut(2).zip(&dinv[..dim]) {
         v[0] *= d;
         v[1] *= d;
     }
     for i in (0..dim).rev() {
         let (a, b) = (lp[i] as usize, lp[i + 1] as usize);
-        let xi = x[i];
+        let xi = at2(x, i);
         for (&j, &l) in li[a..b].iter().zip(&lx[a..b]) {
-            let xj = &mut x[j as usize];
-            xj[0] -= l * xi[0];
-            xj[1] -= l * xi[1];
+            let j = 2 * j as usize;
+            x[j] -= l * xi[0];
+            x[j + 1] -= l * xi[1];
         }
     }
 }
 
 /// [`sym_mul`] for two interleaved columns (`y = K x` per column, bit-identical to two calls).
-pub(crate) fn sym_mul2(
-    dim: usize,
-    kp: &[u32],
-    ki: &[u32],
-    kx: &[f64],
-    x: &[[f64; 2]],
-    y: &mut [[f64; 2]],
-) {
-    y[..dim].fill([0.0; 2]);
+pub(crate) fn sym_mul2(dim: usize, kp: &[u32], ki: &[u32], kx: &[f64], x: &[f64], y: &mut [f64]) {
+    y[..2 * dim].fill(0.0);
     for j in 0..dim {
         let (a, b) = (kp[j] as usize, kp[j + 1] as usize);
-        let xj = x[j];
+        let xj = at2(x, j);
         let mut acc = [0.0f64; 2];
         for (&i, &v) in ki[a..b].iter().zip(&kx[a..b]) {
             let i = i as usize;
             if i != j {
-                let yi = &mut y[i];
-                yi[0] += v * xj[0];
-                yi[1] += v * xj[1];
-                let xi = x[i];
+                y[2 * i] += v * xj[0];
+                y[2 * i + 1] += v * xj[1];
+                let xi = at2(x, i);
                 acc[0] += v * xi[0];
                 acc[1] += v * xi[1];
             } else {
@@ -383,9 +377,8 @@ pub(crate) fn sym_mul2(
                 acc[1] += v * xj[1];
             }
         }
-        let yj = &mut y[j];
-        yj[0] += acc[0];
-        yj[1] += acc[1];
+        y[2 * j] += acc[0];
+        y[2 * j + 1] += acc[1];
     }
 }
 
@@ -543,27 +536,27 @@ mod tests {
             let (mut x0, mut x1) = (vec![0.0; dim], vec![0.0; dim]);
             solve_perm(dim, &lp, &li, &lx, &dinv, &perm, &b0, &mut x0);
             solve_perm(dim, &lp, &li, &lx, &dinv, &perm, &b1, &mut x1);
-            let mut x2 = vec![[0.0; 2]; dim];
+            let mut x2 = vec![0.0; 2 * dim];
             solve_perm2(dim, &lp, &li, &lx, &dinv, &perm, &b0, &b1, &mut x2);
             for k in 0..dim {
-                assert_eq!(x2[k][0].to_bits(), x0[k].to_bits(), "case {case}");
-                assert_eq!(x2[k][1].to_bits(), x1[k].to_bits(), "case {case}");
+                assert_eq!(x2[2 * k].to_bits(), x0[k].to_bits(), "case {case}");
+                assert_eq!(x2[2 * k + 1].to_bits(), x1[k].to_bits(), "case {case}");
             }
             let (mut y0, mut y1) = (vec![0.0; dim], vec![0.0; dim]);
             sym_mul(dim, &kp, &ki, &kx, &x0, &mut y0);
             sym_mul(dim, &kp, &ki, &kx, &x1, &mut y1);
-            let mut y2 = vec![[0.0; 2]; dim];
+            let mut y2 = vec![0.0; 2 * dim];
             sym_mul2(dim, &kp, &ki, &kx, &x2, &mut y2);
             for k in 0..dim {
-                assert_eq!(y2[k][0].to_bits(), y0[k].to_bits(), "case {case}");
-                assert_eq!(y2[k][1].to_bits(), y1[k].to_bits(), "case {case}");
+                assert_eq!(y2[2 * k].to_bits(), y0[k].to_bits(), "case {case}");
+                assert_eq!(y2[2 * k + 1].to_bits(), y1[k].to_bits(), "case {case}");
             }
             solve(dim, &lp, &li, &lx, &dinv, &mut y0);
             solve(dim, &lp, &li, &lx, &dinv, &mut y1);
             solve2(dim, &lp, &li, &lx, &dinv, &mut y2);
             for k in 0..dim {
-                assert_eq!(y2[k][0].to_bits(), y0[k].to_bits(), "case {case}");
-                assert_eq!(y2[k][1].to_bits(), y1[k].to_bits(), "case {case}");
+                assert_eq!(y2[2 * k].to_bits(), y0[k].to_bits(), "case {case}");
+                assert_eq!(y2[2 * k + 1].to_bits(), y1[k].to_bits(), "case {case}");
                 // And the solve is a solve: K x = P b.
                 assert!(
                     (x0[k] - y0[k]).abs() < 1e-9 * (1.0 + x0[k].abs()),

@@ -1769,29 +1769,32 @@ fn kkt_solve(k: &Kkt<'_>, kb: &mut [f64], rhs: &mut [f64], checked: bool) -> boo
 /// solutions and residuals.
 fn kkt_solve2(k: &Kkt<'_>, kb: &mut [f64], rhs0: &mut [f64], rhs1: &mut [f64]) -> bool {
     let dim = k.dim.min(rhs0.len()).min(rhs1.len()).min(kb.len() / 4);
-    let (xb, rb) = kb[..4 * dim].split_at_mut(2 * dim);
-    let (px, _) = xb.as_chunks_mut::<2>();
-    let (pr, _) = rb.as_chunks_mut::<2>();
+    let (px, pr) = kb[..4 * dim].split_at_mut(2 * dim);
     ldl::solve_perm2(dim, k.lp, k.li, k.lx, k.dinv, k.perm, rhs0, rhs1, px);
     let tol0 = IR_ABSTOL + IR_RELTOL * norm_inf(rhs0);
     let tol1 = IR_ABSTOL + IR_RELTOL * norm_inf(rhs1);
     ldl::sym_mul2(dim, k.kp, k.ki, k.kx, px, pr);
     let (mut n0, mut n1) = (0.0f64, 0.0f64);
-    for ((p, &pk), sv) in pr.iter_mut().zip(&k.perm[..dim]).zip(px.iter()) {
+    for ((p, &pk), sv) in pr
+        .chunks_exact_mut(2)
+        .zip(&k.perm[..dim])
+        .zip(px.chunks_exact(2))
+    {
         let pk = pk as usize;
         let sg = k.sign(pk);
         let kv0 = p[0] - sg * k.reg * sv[0];
         let kv1 = p[1] - sg * k.reg * sv[1];
         let r0 = rhs0.get(pk).copied().unwrap_or(0.0) - kv0;
         let r1 = rhs1.get(pk).copied().unwrap_or(0.0) - kv1;
-        *p = [r0, r1];
+        p[0] = r0;
+        p[1] = r1;
         n0 = n0.max(r0.abs());
         n1 = n1.max(r1.abs());
     }
     let (c0, c1) = (n0 > tol0, n1 > tol1);
     if c0 || c1 {
         ldl::solve2(dim, k.lp, k.li, k.lx, k.dinv, pr);
-        for (x, e) in px.iter_mut().zip(pr.iter()) {
+        for (x, e) in px.chunks_exact_mut(2).zip(pr.chunks_exact(2)) {
             if c0 {
                 x[0] += e[0];
             }
@@ -1800,7 +1803,7 @@ fn kkt_solve2(k: &Kkt<'_>, kb: &mut [f64], rhs0: &mut [f64], rhs1: &mut [f64]) -
             }
         }
     }
-    for (&pk, x) in k.perm[..dim].iter().zip(px.iter()) {
+    for (&pk, x) in k.perm[..dim].iter().zip(px.chunks_exact(2)) {
         let pk = pk as usize;
         if let Some(r) = rhs0.get_mut(pk) {
             *r = x[0];
