@@ -41,7 +41,15 @@ fn sparse_dot(idx: &[u32], val: &[f64], y: &[f64]) -> f64 {
 #[inline(always)]
 fn at2(y: &[f64], j: usize) -> [f64; 2] {
     let j = 2 * j;
-    [y[j], y[j + 1]]
+    let p = &y[j..j + 2];
+    [p[0], p[1]]
+}
+
+/// `y[2j..2j + 2]` (one bounds check; the pair then vectorises).
+#[inline(always)]
+fn pair(y: &mut [f64], j: usize) -> &mut [f64] {
+    let j = 2 * j;
+    &mut y[j..j + 2]
 }
 
 /// [`sparse_dot`] of two interleaved vectors at once (`y[2j]` column 0, `y[2j + 1]`
@@ -318,8 +326,9 @@ pub(crate) fn solve_perm2(
         let bi0 = b0.get(p).copied().unwrap_or(0.0);
         let bi1 = b1.get(p).copied().unwrap_or(0.0);
         let d = sparse_dot2(&li[a..e], &lx[a..e], x);
-        x[2 * i] = bi0 - d[0];
-        x[2 * i + 1] = bi1 - d[1];
+        let xi = pair(x, i);
+        xi[0] = bi0 - d[0];
+        xi[1] = bi1 - d[1];
     }
     backward2(dim, lp, li, lx, dinv, x);
 }
@@ -334,8 +343,9 @@ pub(crate) fn solve2(dim: usize, lp: &[u32], li: &[u32], lx: &[f64], dinv: &[f64
     for i in 0..dim {
         let (a, b) = (lp[i] as usize, lp[i + 1] as usize);
         let d = sparse_dot2(&li[a..b], &lx[a..b], x);
-        x[2 * i] -= d[0];
-        x[2 * i + 1] -= d[1];
+        let xi = pair(x, i);
+        xi[0] -= d[0];
+        xi[1] -= d[1];
     }
     backward2(dim, lp, li, lx, dinv, x);
 }
@@ -350,9 +360,9 @@ fn backward2(dim: usize, lp: &[u32], li: &[u32], lx: &[f64], dinv: &[f64], x: &m
         let (a, b) = (lp[i] as usize, lp[i + 1] as usize);
         let xi = at2(x, i);
         for (&j, &l) in li[a..b].iter().zip(&lx[a..b]) {
-            let j = 2 * j as usize;
-            x[j] -= l * xi[0];
-            x[j + 1] -= l * xi[1];
+            let xj = pair(x, j as usize);
+            xj[0] -= l * xi[0];
+            xj[1] -= l * xi[1];
         }
     }
 }
@@ -367,8 +377,9 @@ pub(crate) fn sym_mul2(dim: usize, kp: &[u32], ki: &[u32], kx: &[f64], x: &[f64]
         for (&i, &v) in ki[a..b].iter().zip(&kx[a..b]) {
             let i = i as usize;
             if i != j {
-                y[2 * i] += v * xj[0];
-                y[2 * i + 1] += v * xj[1];
+                let yi = pair(y, i);
+                yi[0] += v * xj[0];
+                yi[1] += v * xj[1];
                 let xi = at2(x, i);
                 acc[0] += v * xi[0];
                 acc[1] += v * xi[1];
@@ -377,8 +388,9 @@ pub(crate) fn sym_mul2(dim: usize, kp: &[u32], ki: &[u32], kx: &[f64], x: &[f64]
                 acc[1] += v * xj[1];
             }
         }
-        y[2 * j] += acc[0];
-        y[2 * j + 1] += acc[1];
+        let yj = pair(y, j);
+        yj[0] += acc[0];
+        yj[1] += acc[1];
     }
 }
 
