@@ -1407,22 +1407,23 @@ impl State<'_, '_> {
         // −(x1 − ξ)ᵀP(x1 − ξ) − z1ᵀWᵀWz1 − κ/τ < 0; when an ill-conditioned KKT solve makes
         // the direct form non-negative, the second form is used instead.
         let den_direct = dot(pr.c, x1) + dot(pr.b, z1) - kappa / tau + 2.0 * xi_p_x1 - xi_p_xi;
-        let mut quad = 0.0;
-        for (k, c) in self.cones(iw.cones).enumerate() {
-            let e = fw.eta[k];
-            cones::h_mul(&c, fw.w, e, z1, fw.t1);
-        }
-        quad += dot(z1, fw.t1);
-        if let Some(p) = &pr.p {
-            // (x1 − ξ) into tx, then its P-norm.
-            for i in 0..n {
-                fw.tx[i] = x1[i] - fw.x[i] / tau;
-            }
-            quad += p_quad(p, fw.tx);
-        }
         let den = if den_direct < 0.0 {
             den_direct
         } else {
+            // The second form, only computed when it is needed.
+            let mut quad = 0.0;
+            for (k, c) in self.cones(iw.cones).enumerate() {
+                let e = fw.eta[k];
+                cones::h_mul(&c, fw.w, e, z1, fw.t1);
+            }
+            quad += dot(z1, fw.t1);
+            if let Some(p) = &pr.p {
+                // (x1 − ξ) into tx, then its P-norm.
+                for i in 0..n {
+                    fw.tx[i] = x1[i] - fw.x[i] / tau;
+                }
+                quad += p_quad(p, fw.tx);
+            }
             -(quad + kappa / tau)
         };
         if !(den < 0.0) || !num.is_finite() {
@@ -1583,9 +1584,9 @@ impl State<'_, '_> {
                 let e = fw.eta[k];
                 cones::w_mul(&c, fw.w, e, fw.ds, fw.t1, true);
                 cones::w_mul(&c, fw.w, e, fw.dz, fw.t2, false);
-                // t1 ∘ t2 into ds (ds is free now), then assemble.
+                // t1 ∘ t2 into ds (ds is free now), then assemble. `dsv` still holds the
+                // affine step's λ∘λ (nothing since has written it).
                 cones::circ(&c, fw.t1, fw.t2, fw.ds);
-                cones::circ(&c, fw.lam, fw.lam, fw.dsv);
                 for i in c.rows() {
                     fw.dsv[i] += corr * fw.ds[i];
                 }
