@@ -209,15 +209,19 @@ pub(crate) fn factor(
         .min(lp.len().saturating_sub(1));
     y[..dim].fill(0.0);
     for k in 0..dim {
-        let mut dk = 0.0;
-        for p in kp[k] as usize..kp[k + 1] as usize {
-            let b = ki[p] as usize;
-            if b == k {
-                dk += kx[p];
-            } else if let Some(v) = y.get_mut(b) {
-                *v += kx[p];
+        // Column k of the upper triangle into y, the diagonal included (each row index
+        // appears once, so y[k] = 0 + K[k, k], the value the pivot starts from; no row
+        // of this step reads y[k]). No branch per entry.
+        for (&b, &v) in ki[kp[k] as usize..kp[k + 1] as usize]
+            .iter()
+            .zip(&kx[kp[k] as usize..kp[k + 1] as usize])
+        {
+            if let Some(t) = y.get_mut(b as usize) {
+                *t += v;
             }
         }
+        let mut dk = y[k];
+        y[k] = 0.0;
         let (a, b) = (lp[k] as usize, lp[k + 1] as usize);
         let (done, rest) = lx.split_at_mut(a);
         let row = &mut rest[..b - a];
