@@ -299,10 +299,11 @@ pub(crate) fn step_length(c: &ConeSpan, u: &[f64], d: &[f64], alpha_max: f64) ->
     match c.kind {
         Kind::Zero => {}
         Kind::Nonneg => {
-            for i in 0..u.len() {
-                if d[i] < 0.0 {
-                    alpha = alpha.min(-u[i] / d[i]);
-                }
+            // Select instead of branch (the sign of d is data-dependent, so the branch
+            // mispredicts); min(α, +∞) = α, so the result is the same.
+            for (&ui, &di) in u.iter().zip(d) {
+                let r = if di < 0.0 { -ui / di } else { f64::INFINITY };
+                alpha = alpha.min(r);
             }
         }
         Kind::Soc => {

@@ -378,23 +378,19 @@ pub(crate) fn sym_mul2(dim: usize, kp: &[u32], ki: &[u32], kx: &[f64], x: &[f64]
         let (a, b) = (kp[j] as usize, kp[j + 1] as usize);
         let xj = at2(x, j);
         let mut acc = [0.0f64; 2];
+        // Branch-free, as in `sym_mul`.
         for (&i, &v) in ki[a..b].iter().zip(&kx[a..b]) {
             let i = i as usize;
-            if i != j {
-                let yi = pair(y, i);
-                yi[0] += v * xj[0];
-                yi[1] += v * xj[1];
-                let xi = at2(x, i);
-                acc[0] += v * xi[0];
-                acc[1] += v * xi[1];
-            } else {
-                acc[0] += v * xj[0];
-                acc[1] += v * xj[1];
-            }
+            let yi = pair(y, i);
+            yi[0] += v * xj[0];
+            yi[1] += v * xj[1];
+            let xi = at2(x, i);
+            acc[0] += v * xi[0];
+            acc[1] += v * xi[1];
         }
         let yj = pair(y, j);
-        yj[0] += acc[0];
-        yj[1] += acc[1];
+        yj[0] = acc[0] + 0.0;
+        yj[1] = acc[1] + 0.0;
     }
 }
 
@@ -405,16 +401,17 @@ pub(crate) fn sym_mul(dim: usize, kp: &[u32], ki: &[u32], kx: &[f64], x: &[f64],
         let (a, b) = (kp[j] as usize, kp[j + 1] as usize);
         let xj = x[j];
         let mut acc = 0.0;
+        // No branch on the diagonal (its position in the column is data-dependent, so
+        // the branch mispredicts once per column): every entry is scattered and gathered.
+        // The diagonal's gather is v·x[j], as before; its scatter lands in y[j], which
+        // is still exactly 0 here (earlier columns only reach rows < j), and is then
+        // overwritten by 0 + acc, the value `y[j] += acc` gave. Bit-identical.
         for (&i, &v) in ki[a..b].iter().zip(&kx[a..b]) {
             let i = i as usize;
-            if i != j {
-                y[i] += v * xj;
-                acc += v * x[i];
-            } else {
-                acc += v * xj;
-            }
+            y[i] += v * xj;
+            acc += v * x[i];
         }
-        y[j] += acc;
+        y[j] = acc + 0.0;
     }
 }
 
