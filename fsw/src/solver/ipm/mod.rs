@@ -701,12 +701,14 @@ fn layout_of(p: &ConicProblem<'_>) -> Layout {
 
 /// FNV-1a over the pattern of `A` and `P` and the cone list.
 fn pattern_hash(p: &ConicProblem<'_>) -> u64 {
+    // FNV-1a over whole 64-bit words (one multiply per index instead of eight; the byte-wise
+    // version was 1 % of a guidance solve). Each step `h ← (h ⊕ v)·prime` is a bijection of
+    // `h` for fixed `v` (the prime is odd), so changing any single index always changes the
+    // hash; the sizes are compared separately.
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     let mut eat = |v: usize| {
-        for byte in (v as u64).to_le_bytes() {
-            h ^= u64::from(byte);
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
+        h ^= v as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
     };
     eat(p.n());
     eat(p.m());
