@@ -6,11 +6,12 @@
 //!
 //! ```text
 //! cargo run --release -p sil --example mc_bench -- [--speed-runs N] [--aero-runs M]
-//!     [--all-runs K] [--seed S]
+//!     [--all-runs K] [--seed S] [--solver clarabel|embedded]
 //! ```
 //!
-//! Defaults: N = 10, M = 100, K = 100. Every campaign flies the real closed loop (plant, bus,
-//! flight software, SCvx with Clarabel) through `sil::mc::runner`, exactly as `sil mc` does;
+//! Defaults: N = 10, M = 100, K = 100, Clarabel (as `sil mc`). Every campaign flies the real
+//! closed loop (plant, bus, flight software, SCvx with the chosen conic solver) through
+//! `sil::mc::runner`, exactly as `sil mc` does;
 //! the 1-job and 2-job rows are checked identical outside the `wall_` columns. Results are
 //! reported in `docs/montecarlo.md`.
 
@@ -21,6 +22,7 @@ use anyhow::{Context, bail};
 use sil::mc::disperse;
 use sil::mc::output::Summary;
 use sil::mc::runner::{self, FlyFn, RunRow};
+use sil::fly_cmd::SolverChoice;
 use sil::mc::{CampaignSpec, Shard, base};
 
 struct Options {
@@ -28,6 +30,7 @@ struct Options {
     aero_runs: u64,
     all_runs: u64,
     seed: u64,
+    solver: SolverChoice,
 }
 
 fn parse_args() -> anyhow::Result<Options> {
@@ -36,6 +39,7 @@ fn parse_args() -> anyhow::Result<Options> {
         aero_runs: 100,
         all_runs: 100,
         seed: 1,
+        solver: SolverChoice::Clarabel,
     };
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut it = args.iter();
@@ -43,6 +47,14 @@ fn parse_args() -> anyhow::Result<Options> {
         let value = it
             .next()
             .with_context(|| format!("argument `{flag}` needs a value"))?;
+        if flag == "--solver" {
+            o.solver = match value.as_str() {
+                "clarabel" => SolverChoice::Clarabel,
+                "embedded" => SolverChoice::Embedded,
+                other => bail!("--solver: `{other}` is not one of clarabel, embedded"),
+            };
+            continue;
+        }
         let n: u64 = value
             .parse()
             .with_context(|| format!("argument `{flag}`: `{value}` is not a whole number"))?;
@@ -52,7 +64,7 @@ fn parse_args() -> anyhow::Result<Options> {
             "--all-runs" => o.all_runs = n,
             "--seed" => o.seed = n,
             other => bail!(
-                "unknown argument `{other}`: expected --speed-runs, --aero-runs, --all-runs, --seed"
+                "unknown argument `{other}`: expected --speed-runs, --aero-runs, --all-runs, --seed, --solver"
             ),
         }
     }
@@ -147,11 +159,13 @@ fn main() -> anyhow::Result<()> {
     let o = parse_args()?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     println!(
-        "mc_bench: {cores} cores, load average at start {}, seed {}",
+        "mc_bench: {cores} cores, load average at start {}, seed {}, solver {:?}",
         loadavg(),
-        o.seed
+        o.seed,
+        o.solver
     );
-    let b = base::build("default", None, &[])?;
+    let mut b = base::build("default", None, &[])?;
+    b.solver = o.solver;
     let fly = runner::fly_scvx_base(&b);
     println!();
     println!(
