@@ -19,10 +19,10 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
+use sil::fly_cmd::SolverChoice;
 use sil::mc::disperse;
 use sil::mc::output::Summary;
 use sil::mc::runner::{self, FlyFn, RunRow};
-use sil::fly_cmd::SolverChoice;
 use sil::mc::{CampaignSpec, Shard, base};
 
 struct Options {
