@@ -422,6 +422,16 @@ mod tests {
     use super::*;
     use std::{vec, vec::Vec};
 
+    /// Seeded xorshift64 uniform numbers in [0, 1) (the test matrices' generator).
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     /// Symbolic + numeric factorisation of an upper CSC pattern; returns (lp, li, lx, dinv).
     fn ldl(
         kp: &[u32],
@@ -514,13 +524,7 @@ mod tests {
     /// ones give, on seeded random quasi-definite matrices with a random ordering.
     #[test]
     fn two_column_solves_are_bit_identical_to_single_ones() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = uniform(0x9e37_79b9_7f4a_7c15);
         for case in 0..30 {
             let dim = 4 + case % 23;
             let np = dim / 2;
@@ -583,13 +587,7 @@ mod tests {
     /// quasi-definite matrices (first half positive definite block, second half negative).
     #[test]
     fn matches_dense_elimination_on_random_quasi_definite_matrices() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = uniform(0x2545_f491_4f6c_dd1d);
         for case in 0..40 {
             let dim = 3 + case % 17;
             let np = dim / 2;
