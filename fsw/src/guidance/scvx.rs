@@ -268,7 +268,7 @@ const STAGNATION_MIN_ITERATIONS: usize = 8;
 /// A call ends in `SolverFailure` after this many consecutive failed subproblems (each
 /// failure halves the trust radius first). In the logged 100-run `all` campaign no call that
 /// converged ever had two failures in a row, while every `SolverFailure` call had three.
-const SUBPROBLEM_FAILURE_LIMIT: usize = 2;
+pub(super) const SUBPROBLEM_FAILURE_LIMIT: usize = 2;
 
 /// The aerodynamic cones stop following the iterates once an accepted iterate's nonlinear
 /// defect is below this multiple of `vc_tol` (or after the first rejected step).

@@ -689,3 +689,53 @@ fn funnel_and_thrust_margin_hold_on_the_plan() {
         );
     });
 }
+
+/// A backend whose every solve reports primal infeasibility (what a subproblem made
+/// infeasible by its trust region looks like to the planner).
+struct AlwaysInfeasible {
+    calls: usize,
+}
+
+impl crate::solver::ConicSolver for AlwaysInfeasible {
+    fn solve(
+        &mut self,
+        _problem: &crate::solver::ConicProblem<'_>,
+        _x: &mut [f64],
+        _s: &mut [f64],
+        _z: &mut [f64],
+    ) -> Result<crate::solver::SolveInfo, crate::solver::ProblemError> {
+        self.calls += 1;
+        Ok(crate::solver::SolveInfo {
+            status: crate::solver::SolveStatus::PrimalInfeasible,
+            iterations: 7,
+            objective: f64::NAN,
+            primal_residual: f64::NAN,
+            dual_residual: f64::NAN,
+        })
+    }
+}
+
+#[test]
+fn consecutive_failed_subproblems_end_the_call_after_the_limit() {
+    big_stack(|| {
+        let s = GuidanceSettings::paper_default();
+        let mut p = planner(s);
+        let mut out = Trajectory::new();
+        assert!(p.plan(&paper_state(), &mut clarabel(), &mut out).converged);
+        let before = out.clone();
+        let mut failing = AlwaysInfeasible { calls: 0 };
+        let rep = p.plan(&paper_state(), &mut failing, &mut out);
+        let call = p.last_call();
+        assert!(!rep.converged);
+        assert_eq!(rep.status_code, GuidanceStatus::SolverFailure as u8);
+        // Two subproblems, no more: the second one halves the trust radius of the first.
+        assert_eq!(failing.calls, scvx::SUBPROBLEM_FAILURE_LIMIT);
+        assert_eq!(call.iterations, scvx::SUBPROBLEM_FAILURE_LIMIT);
+        let log = call.records();
+        assert_eq!(log.len(), 2);
+        assert_eq!(log[0].radius, s.trust_radius0);
+        assert_eq!(log[1].radius, s.trust_radius0 / s.trust_shrink);
+        assert_eq!(rep.solver_iterations, 14);
+        assert_eq!(out, before, "the previous trajectory must stay");
+    });
+}
