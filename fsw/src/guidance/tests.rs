@@ -39,6 +39,14 @@ fn clarabel() -> ClarabelSolver {
     ClarabelSolver::new(SolverSettings::default())
 }
 
+/// A planner with settings `s` and its converged plan from the paper state (Clarabel).
+fn planned(s: GuidanceSettings) -> (Box<Scvx>, Trajectory) {
+    let mut p = planner(s);
+    let mut out = Trajectory::new();
+    assert!(p.plan(&paper_state(), &mut clarabel(), &mut out).converged);
+    (p, out)
+}
+
 /// Tab. 6 "actual aerodynamics" values as an onboard C_D(M) table.
 fn tab6_table() -> CdTable {
     CdTable::from_points(&[(0.0, 1.7), (1.0, 1.7), (1.05, 2.0), (6.0, 2.0)]).unwrap()
@@ -247,9 +255,7 @@ fn warm_start_from_perturbed_state_needs_fewer_iterations() {
 fn infeasible_target_reports_status_and_keeps_previous_trajectory() {
     big_stack(|| {
         let s = GuidanceSettings::paper_default();
-        let mut p = planner(s);
-        let mut out = Trajectory::new();
-        assert!(p.plan(&paper_state(), &mut clarabel(), &mut out).converged);
+        let (mut p, mut out) = planned(s);
         let before = out.clone();
         // Propellant too low: 1.5 t instead of 9.25 t.
         let state = PlannerState {
@@ -646,9 +652,7 @@ fn funnel_and_thrust_margin_hold_on_the_plan() {
         s.funnel_rate_hz = 0.1;
         s.thrust_margin = 0.1;
         s.target_r_i_m = [10.0, 0.0, 0.0];
-        let mut p = planner(s);
-        let mut out = Trajectory::new();
-        assert!(p.plan(&paper_state(), &mut clarabel(), &mut out).converged);
+        let (_planner, out) = planned(s);
         let mut binding = 0usize;
         for n in out.nodes().iter().skip(1) {
             let h = n.r_i_m[0] - s.target_r_i_m[0];
@@ -719,9 +723,7 @@ impl crate::solver::ConicSolver for AlwaysInfeasible {
 fn consecutive_failed_subproblems_end_the_call_after_the_limit() {
     big_stack(|| {
         let s = GuidanceSettings::paper_default();
-        let mut p = planner(s);
-        let mut out = Trajectory::new();
-        assert!(p.plan(&paper_state(), &mut clarabel(), &mut out).converged);
+        let (mut p, mut out) = planned(s);
         let before = out.clone();
         let mut failing = AlwaysInfeasible { calls: 0 };
         let rep = p.plan(&paper_state(), &mut failing, &mut out);
