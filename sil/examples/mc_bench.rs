@@ -9,7 +9,7 @@
 //!     [--all-runs K] [--seed S] [--solver clarabel|embedded]
 //! ```
 //!
-//! Defaults: N = 10, M = 100, K = 100, Clarabel (as `sil mc`). Every campaign flies the real
+//! Defaults: N = 10, M = 100, K = 100, the embedded solver (as `sil mc`). Every campaign flies the real
 //! closed loop (plant, bus, flight software, SCvx with the chosen conic solver) through
 //! `sil::mc::runner`, exactly as `sil mc` does;
 //! the 1-job and 2-job rows are checked identical outside the `wall_` columns. Results are
@@ -39,7 +39,7 @@ fn parse_args() -> anyhow::Result<Options> {
         aero_runs: 100,
         all_runs: 100,
         seed: 1,
-        solver: SolverChoice::Clarabel,
+        solver: SolverChoice::default(),
     };
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut it = args.iter();

@@ -6,6 +6,7 @@ use fsw::guidance::scvx::Scvx;
 use fsw::solver::{ClarabelSolver, IpmSolver};
 
 use crate::flight::{FlightRecord, fly_built};
+use crate::perturb::{CostPerturbation, PerturbedCost};
 use crate::scenario::Scenario;
 use crate::setup::from_scenario;
 
@@ -24,9 +25,9 @@ use crate::setup::from_scenario;
 #[serde(rename_all = "snake_case")]
 pub enum SolverChoice {
     /// Clarabel (std, heap): the reference backend.
-    #[default]
     Clarabel,
-    /// The allocation-free interior-point solver that flies on the target.
+    /// The allocation-free interior-point solver that flies on the target (the default).
+    #[default]
     Embedded,
 }
 
@@ -50,8 +51,10 @@ pub struct FlyOptions {
     pub out: PathBuf,
     /// JSON summary on stdout.
     pub json: bool,
-    /// Solver backend.
-    pub solver: SolverChoice,
+    /// Solver backend; `None`: the scenario's `guidance.solver`.
+    pub solver: Option<SolverChoice>,
+    /// Numerical-sensitivity probe: perturb every SOCP's cost vector (`None`: off).
+    pub cost_perturbation: Option<CostPerturbation>,
 }
 
 /// Loads the scenario of `opts` (file or built-in, with overrides).
@@ -64,23 +67,49 @@ pub fn load_scenario(file: Option<&Path>, overrides: &[String]) -> anyhow::Resul
 
 /// Flies a scenario with the chosen solver.
 pub fn fly_scenario(sc: &Scenario, solver: SolverChoice) -> anyhow::Result<FlightRecord> {
+    fly_scenario_perturbed(sc, solver, None)
+}
+
+/// Flies a scenario with the chosen solver, optionally behind the cost-perturbation probe
+/// ([`crate::perturb`]).
+pub fn fly_scenario_perturbed(
+    sc: &Scenario,
+    solver: SolverChoice,
+    perturbation: Option<CostPerturbation>,
+) -> anyhow::Result<FlightRecord> {
     let flight = from_scenario(sc)?;
     let g = flight.guidance;
-    match solver {
-        SolverChoice::Clarabel => fly_built(&flight.setup, move || {
+    match (solver, perturbation) {
+        (SolverChoice::Clarabel, None) => fly_built(&flight.setup, move || {
             (Scvx::new(g), ClarabelSolver::default())
         }),
-        SolverChoice::Embedded => {
+        (SolverChoice::Embedded, None) => {
             fly_built(&flight.setup, move || (Scvx::new(g), EmbeddedSolver::new()))
         }
+        (SolverChoice::Clarabel, Some(p)) => fly_built(&flight.setup, move || {
+            (
+                Scvx::new(g),
+                PerturbedCost::new(ClarabelSolver::default(), p),
+            )
+        }),
+        (SolverChoice::Embedded, Some(p)) => fly_built(&flight.setup, move || {
+            (Scvx::new(g), PerturbedCost::new(EmbeddedSolver::new(), p))
+        }),
     }
 }
 
 /// Runs the command.
 pub fn run(opts: &FlyOptions) -> anyhow::Result<()> {
     let sc = load_scenario(opts.scenario.as_deref(), &opts.overrides)?;
-    eprintln!("sil fly: scenario `{}` ({:?} solver)", sc.name, opts.solver);
-    let record = fly_scenario(&sc, opts.solver)?;
+    let solver = opts.solver.unwrap_or(sc.guidance.solver);
+    match opts.cost_perturbation {
+        None => eprintln!("sil fly: scenario `{}` ({solver:?} solver)", sc.name),
+        Some(p) => eprintln!(
+            "sil fly: scenario `{}` ({solver:?} solver, SOCP costs perturbed by {:e} of |c|, seed {})",
+            sc.name, p.rel, p.seed
+        ),
+    }
+    let record = fly_scenario_perturbed(&sc, solver, opts.cost_perturbation)?;
     let settings = from_scenario(&sc)?.guidance;
     let report = crate::report::ReportOptions {
         guidance_aero: Some(crate::report::GuidanceAero::from_settings(&settings)),

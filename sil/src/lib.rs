@@ -16,6 +16,7 @@
 //! - [`setup`]: the flight configuration derived from the nominal vehicle.
 //! - [`report`]: a flight's output files (summary, telemetry CSV, figures) and comparisons.
 //! - [`mc`]: Monte-Carlo campaigns (`sil mc`): dispersions, parallel runner, shards, reports.
+//! - [`perturb`]: the numerical-sensitivity probe (SOCP costs perturbed far below tolerance).
 
 pub mod budget_cmd;
 pub mod busdecode;
@@ -26,6 +27,7 @@ pub mod ground;
 pub mod guide;
 pub mod link;
 pub mod mc;
+pub mod perturb;
 pub mod report;
 pub mod scenario;
 pub mod setup;

@@ -34,9 +34,17 @@ enum Command {
         /// Machine-readable summary on stdout.
         #[arg(long)]
         json: bool,
-        /// Conic solver of the flight software.
-        #[arg(long, value_enum, default_value = "clarabel")]
-        solver: sil::fly_cmd::SolverChoice,
+        /// Conic solver of the flight software [default: the scenario's `guidance.solver`,
+        /// itself `embedded` by default].
+        #[arg(long, value_enum)]
+        solver: Option<sil::fly_cmd::SolverChoice>,
+        /// Numerical-sensitivity probe: perturb every guidance SOCP's cost vector by this
+        /// fraction of its largest coefficient (uniform, seeded), e.g. 1e-10.
+        #[arg(long, value_name = "REL")]
+        cost_perturbation: Option<f64>,
+        /// Seed of the `--cost-perturbation` stream.
+        #[arg(long, default_value_t = 1, requires = "cost_perturbation")]
+        perturbation_seed: u64,
     },
     /// Fly the paper's cases (Tab. 6, Tab. 7) in paper mode and in the rlv default mode.
     Cases {
@@ -47,7 +55,7 @@ enum Command {
         #[arg(long)]
         json: bool,
         /// Conic solver of the flight software.
-        #[arg(long, value_enum, default_value = "clarabel")]
+        #[arg(long, value_enum, default_value = "embedded")]
         solver: sil::fly_cmd::SolverChoice,
     },
     /// Memory and timing budget of the flight software (memory gated by --check).
@@ -118,13 +126,21 @@ fn main() -> ExitCode {
             out,
             json,
             solver,
-        } => sil::fly_cmd::run(&sil::fly_cmd::FlyOptions {
-            scenario,
-            overrides: set,
-            out,
-            json,
-            solver,
-        }),
+            cost_perturbation,
+            perturbation_seed,
+        } => cost_perturbation
+            .map(|rel| sil::perturb::CostPerturbation::new(rel, perturbation_seed))
+            .transpose()
+            .and_then(|cost_perturbation| {
+                sil::fly_cmd::run(&sil::fly_cmd::FlyOptions {
+                    scenario,
+                    overrides: set,
+                    out,
+                    json,
+                    solver,
+                    cost_perturbation,
+                })
+            }),
         Command::Guide {
             scenario,
             set,

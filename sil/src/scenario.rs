@@ -139,6 +139,9 @@ pub struct Vehicle {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Guidance {
+    /// Conic solver of the flight software: `"embedded"` (the default, the solver that flies)
+    /// or `"clarabel"` (the reference backend). `sil fly --solver` overrides it.
+    pub solver: crate::fly_cmd::SolverChoice,
     /// Node count K.
     pub nodes: usize,
     /// `"min_fuel"` or `"min_time"`.
@@ -282,6 +285,7 @@ impl Default for Guidance {
     fn default() -> Self {
         let g = GuidanceSettings::paper_default();
         Self {
+            solver: crate::fly_cmd::SolverChoice::default(),
             nodes: g.nodes,
             objective: "min_fuel".into(),
             // The guidance's drag model follows the onboard C_D(M) table at alpha = 180 deg
@@ -883,6 +887,20 @@ mod tests {
             (Some("initial.position_m"), Some(2)),
             "{e}"
         );
+    }
+
+    #[test]
+    fn solver_key_defaults_to_embedded_and_refuses_unknown_names() {
+        use crate::fly_cmd::SolverChoice;
+        let d = Scenario::parse("", "f.toml", &[]).unwrap();
+        assert_eq!(d.guidance.solver, SolverChoice::Embedded);
+        let c = Scenario::parse("[guidance]\nsolver = \"clarabel\"\n", "f.toml", &[]).unwrap();
+        assert_eq!(c.guidance.solver, SolverChoice::Clarabel);
+        let o = Scenario::parse("", "f.toml", &["guidance.solver=clarabel".into()]).unwrap();
+        assert_eq!(o.guidance.solver, SolverChoice::Clarabel);
+        let e = Scenario::parse("[guidance]\nsolver = \"cvxgen\"\n", "f.toml", &[]).unwrap_err();
+        assert_eq!(e.line, Some(2), "{e}");
+        assert!(e.to_string().contains("embedded"), "{e}");
     }
 
     #[test]

@@ -5,12 +5,12 @@
 
 use fsw::bus::msg::{Event, FlightMode};
 use sil::flight::{FlightRecord, Outcome};
-use sil::fly_cmd::{SolverChoice, fly_scenario, load_scenario};
+use sil::fly_cmd::{SolverChoice, fly_scenario, fly_scenario_perturbed, load_scenario};
 
 fn fly(overrides: &[&str]) -> FlightRecord {
     let sets: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let sc = load_scenario(None, &sets).expect("scenario");
-    fly_scenario(&sc, SolverChoice::Clarabel).expect("flight ran")
+    fly_scenario(&sc, sc.guidance.solver).expect("flight ran")
 }
 
 fn assert_landed(rec: &FlightRecord, what: &str) {
@@ -138,21 +138,56 @@ fn invalid_configuration_is_refused_and_no_flight_happens() {
     assert!(rec.rows.is_empty(), "no flight");
 }
 
+/// Landing error of `sc` flown with Clarabel whose SOCP costs are perturbed by 1e-10 of
+/// their largest coefficient (seed `seed`): as good a solve as the unperturbed one, far
+/// below both solvers' 1e-8 tolerances.
+fn perturbed_clarabel_miss(sc: &sil::scenario::Scenario, seed: u64) -> f64 {
+    let p = sil::perturb::CostPerturbation::new(1e-10, seed).expect("valid perturbation");
+    fly_scenario_perturbed(sc, SolverChoice::Clarabel, Some(p))
+        .expect("flight")
+        .summary
+        .landing_error_m
+}
+
+/// The embedded solver lands `sc` and its landing error is within 0.1 m of the Clarabel
+/// flight's, or, where the flight itself cannot resolve 0.1 m, within its noise floor: the
+/// largest change of Clarabel's own landing error under two sub-tolerance cost
+/// perturbations. Measured (docs/solver.md, "Whole-flight checks"): floors 0.02 m
+/// (nominal), 0.008 (perfect), 0.002 (reference), 0.47 (actual) and 0.46 m (adapted);
+/// embedded differences 0.0099, 0.0001, 0.0006, 0.20 and 0.10 m.
+fn assert_embedded_flies_like_clarabel(
+    sc: &sil::scenario::Scenario,
+    label: &str,
+) -> [FlightRecord; 2] {
+    let clarabel = fly_scenario(sc, SolverChoice::Clarabel).expect("flight");
+    let embedded = fly_scenario(sc, SolverChoice::Embedded).expect("flight");
+    assert_landed(&embedded, label);
+    let (a, b) = (
+        clarabel.summary.landing_error_m,
+        embedded.summary.landing_error_m,
+    );
+    let diff = (a - b).abs();
+    if diff >= 0.1 {
+        let floor = [1, 2]
+            .map(|seed| (perturbed_clarabel_miss(sc, seed) - a).abs())
+            .into_iter()
+            .fold(0.0f64, f64::max);
+        assert!(
+            diff < floor,
+            "{label}: embedded {b} m vs Clarabel {a} m ({diff} m) beyond the flight's noise \
+             floor {floor} m"
+        );
+    }
+    [clarabel, embedded]
+}
+
 #[test]
 fn embedded_solver_flies_the_nominal_case_like_clarabel() {
     let sc = load_scenario(None, &[]).expect("scenario");
-    let clarabel = fly_scenario(&sc, SolverChoice::Clarabel).expect("flight");
-    let embedded = fly_scenario(&sc, SolverChoice::Embedded).expect("flight");
-    assert_landed(&embedded, "embedded solver");
+    let [clarabel, embedded] = assert_embedded_flies_like_clarabel(&sc, "nominal");
     let (a, b) = (&clarabel.summary, &embedded.summary);
-    assert!(
-        (a.landing_error_m - b.landing_error_m).abs() < 0.1,
-        "{} vs {}",
-        a.landing_error_m,
-        b.landing_error_m
-    );
-    // The two solvers stop at the same 1e-8 tolerances but not on the same iterate: the
-    // plans differ at the 1e-5 level, which the closed loop carries to the touchdown.
+    // The nominal flight resolves 0.1 m (its noise floor is 0.02 m): the issue's condition.
+    assert!((a.landing_error_m - b.landing_error_m).abs() < 0.1);
     for k in 0..3 {
         assert!((a.touchdown_velocity_mps[k] - b.touchdown_velocity_mps[k]).abs() < 0.2);
     }
@@ -160,27 +195,27 @@ fn embedded_solver_flies_the_nominal_case_like_clarabel() {
 }
 
 #[test]
-fn embedded_solver_lands_the_four_rlv_mode_cases() {
+fn embedded_solver_flies_the_four_rlv_mode_cases_like_clarabel() {
     for label in ["rlv-perfect", "rlv-reference", "rlv-actual", "rlv-adapted"] {
         let case = sil::cases_cmd::CASES
             .iter()
             .find(|c| c.label == label)
             .expect("built-in case");
         let sc = sil::scenario::Scenario::parse(case.scenario, label, &[]).expect("scenario");
-        let clarabel = fly_scenario(&sc, SolverChoice::Clarabel).expect("flight");
-        let embedded = fly_scenario(&sc, SolverChoice::Embedded).expect("flight");
-        assert_landed(&embedded, label);
-        let (a, b) = (&clarabel.summary, &embedded.summary);
-        // Measured: 0.0003 m (perfect), 0.0002 m (reference), 0.37 m (actual), 0.18 m
-        // (adapted); tighter tolerances (1e-9/1e-10, embedded only or both) do not close
-        // the last two (docs/solver.md).
-        assert!(
-            (a.landing_error_m - b.landing_error_m).abs() < 0.5,
-            "{label}: {} vs {}",
-            a.landing_error_m,
-            b.landing_error_m
-        );
+        assert_embedded_flies_like_clarabel(&sc, label);
     }
+}
+
+#[test]
+fn sub_tolerance_cost_perturbations_leave_the_nominal_flight_within_its_floor() {
+    // The probe itself: a 1e-10 cost perturbation changes the flight (the probe is live)
+    // but stays within the nominal flight's measured floor (it is a numerical, not a
+    // physical, change).
+    let sc = load_scenario(None, &[]).expect("scenario");
+    let base = fly_scenario(&sc, SolverChoice::Clarabel).expect("flight");
+    let moved = perturbed_clarabel_miss(&sc, 1);
+    let change = (moved - base.summary.landing_error_m).abs();
+    assert!(change > 0.0 && change < 0.1, "change {change} m");
 }
 
 fn fly_case(label: &str) -> FlightRecord {
@@ -189,7 +224,7 @@ fn fly_case(label: &str) -> FlightRecord {
         .find(|c| c.label == label)
         .expect("built-in case");
     let sc = sil::scenario::Scenario::parse(case.scenario, label, &[]).expect("scenario");
-    fly_scenario(&sc, SolverChoice::Clarabel).expect("flight ran")
+    fly_scenario(&sc, sc.guidance.solver).expect("flight ran")
 }
 
 #[test]

@@ -66,7 +66,7 @@ pub fn build(mode: &str, scenario: Option<&Path>, sets: &[String]) -> anyhow::Re
         guidance: flight.guidance,
         dispersions: sc.dispersions,
         wind_forecast: sc.guidance.wind_forecast,
-        solver: crate::fly_cmd::SolverChoice::default(),
+        solver: sc.guidance.solver,
     })
 }
 

@@ -77,17 +77,26 @@ pub struct BaseOptions {
     /// Override the flight time limit of the base, s (short campaigns for tests and demos).
     #[arg(long)]
     pub t_max_s: Option<f64>,
-    /// Conic solver of the flight software in every run.
-    #[arg(long, value_enum, default_value = "clarabel")]
-    #[serde(default)]
-    pub solver: crate::fly_cmd::SolverChoice,
+    /// Conic solver of the flight software in every run [default: the base scenario's
+    /// `guidance.solver`, itself `embedded` by default].
+    #[arg(long, value_enum)]
+    #[serde(default = "legacy_solver")]
+    pub solver: Option<crate::fly_cmd::SolverChoice>,
+}
+
+/// The solver of a `base.json` written before the solver was recorded: those campaigns were
+/// all flown with Clarabel, the default then.
+fn legacy_solver() -> Option<crate::fly_cmd::SolverChoice> {
+    Some(crate::fly_cmd::SolverChoice::Clarabel)
 }
 
 impl BaseOptions {
     /// Builds the base (setup, planner settings, the scenario's dispersion ranges).
     pub fn build_base(&self) -> anyhow::Result<base::Base> {
         let mut b = base::build(&self.name, self.scenario.as_deref(), &self.set)?;
-        b.solver = self.solver;
+        if let Some(solver) = self.solver {
+            b.solver = solver;
+        }
         if let Some(p) = &self.aerodb {
             b.setup = base::with_database(b.setup, p)?;
         }
@@ -124,8 +133,8 @@ impl BaseOptions {
         if let Some(t) = self.t_max_s {
             s += &format!(" t_max_s={t}");
         }
-        if self.solver != crate::fly_cmd::SolverChoice::Clarabel {
-            s += &format!(" solver={:?}", self.solver).to_lowercase();
+        if let Some(solver) = self.solver {
+            s += &format!(" solver={solver:?}").to_lowercase();
         }
         s
     }
@@ -484,4 +493,26 @@ fn write_telemetry(path: &Path, rec: &crate::flight::FlightRecord) -> anyhow::Re
     }
     w.flush()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fly_cmd::SolverChoice;
+
+    #[test]
+    fn base_json_solver_reads_legacy_default_and_recorded_values() {
+        let read = |solver: &str| -> BaseOptions {
+            serde_json::from_str(&format!(r#"{{"name": "default", "set": []{solver}}}"#)).unwrap()
+        };
+        // Written before the solver was recorded: flown with Clarabel.
+        assert_eq!(read("").solver, Some(SolverChoice::Clarabel));
+        // No --solver: the base scenario's `guidance.solver` (embedded by default).
+        let none = read(r#", "solver": null"#);
+        assert_eq!(none.solver, None);
+        assert_eq!(none.build_base().unwrap().solver, SolverChoice::Embedded);
+        let cla = read(r#", "solver": "clarabel""#);
+        assert_eq!(cla.build_base().unwrap().solver, SolverChoice::Clarabel);
+        assert!(cla.label().ends_with("solver=clarabel"), "{}", cla.label());
+    }
 }
