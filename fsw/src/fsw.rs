@@ -43,9 +43,7 @@ use crate::control::{ControlInput, ControlLaw, ControlOutput};
 use crate::exec::{CycleCounter, Due, Executive, Group};
 use crate::mode::{self, Decision, Fault, FaultSet, ModeEvent, NackReason};
 use crate::solver::ConicSolver;
-use crate::state::{
-    Estimate, OnboardModel, SensorLimits, StateHandler, atmosphere, propagate, vec,
-};
+use crate::state::{Estimate, OnboardModel, SensorLimits, StateHandler, propagate, vec};
 use crate::traj::{Node, PlannerState, Trajectory, TrajectoryPlanner};
 
 /// Guidance bookkeeping (telemetry counters).
@@ -575,7 +573,7 @@ impl<P: TrajectoryPlanner, S: ConicSolver> FlightSoftware<P, S> {
         } else {
             1.0
         };
-        let atm = atmosphere(est.r_i_m[0]);
+        let atm = crate::atmos::sample(est.r_i_m[0]);
         let speed = vec::norm(est.v_i_mps);
         let input = ControlInput {
             dt_s: dt,
@@ -586,7 +584,7 @@ impl<P: TrajectoryPlanner, S: ConicSolver> FlightSoftware<P, S> {
             mass_kg: est.mass_kg,
             reference,
             tau,
-            qbar_pa: 0.5 * atm.rho_kgpm3 * speed * speed,
+            qbar_pa: 0.5 * atm.density_kgpm3 * speed * speed,
         };
         self.output = self
             .law
@@ -598,7 +596,8 @@ impl<P: TrajectoryPlanner, S: ConicSolver> FlightSoftware<P, S> {
             0.0
         };
         let v = &self.vehicle;
-        let mdot = (self.output.thrust_n + v.nozzle_area_m2 * atm.p_pa) / (v.isp_s * v.g0_mps2);
+        let mdot =
+            (self.output.thrust_n + v.nozzle_area_m2 * atm.pressure_pa) / (v.isp_s * v.g0_mps2);
         if est.mass_kg > v.dry_mass_kg {
             self.state.burn(-mdot * dt);
         }

@@ -39,6 +39,7 @@
 #[cfg(any(test, feature = "std"))]
 extern crate std;
 
+pub mod atmos;
 pub mod bus;
 pub mod cfg;
 pub mod config;

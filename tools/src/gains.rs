@@ -32,8 +32,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, anyhow, bail};
+use fsw::atmos;
 use fsw::cfg::{FlightConfig, VehicleConfig, ids};
-use fsw::state::atmosphere;
 use nalgebra::SMatrix;
 use serde::Serialize;
 
@@ -299,11 +299,11 @@ fn fly_reference(sc: &Scenario, burn_fraction: f64) -> Vec<RefPoint> {
     let mut out = Vec::new();
     let mut burning = false;
     loop {
-        let atm = atmosphere(r[0]);
+        let atm = atmos::sample(r[0]);
         let speed = norm(vel);
         let drag = scale(
             vel,
-            -0.5 * atm.rho_kgpm3 * speed * v.ref_area_m2 * sc.c_aero,
+            -0.5 * atm.density_kgpm3 * speed * v.ref_area_m2 * sc.c_aero,
         );
         // Retrograde direction (zero angle of attack: a gravity turn), kept 10° above the
         // horizontal. The guidance pointing limit is deliberately not applied: holding the
@@ -350,7 +350,7 @@ fn fly_reference(sc: &Scenario, burn_fraction: f64) -> Vec<RefPoint> {
         if r[0] <= 0.0 || t > 900.0 || m <= v.dry_mass_kg {
             break;
         }
-        let mdot = (mag + v.nozzle_area_m2 * atm.p_pa) / (v.isp_s * g);
+        let mdot = (mag + v.nozzle_area_m2 * atm.pressure_pa) / (v.isp_s * g);
         for k in 0..3 {
             let gk = if k == 0 { -g } else { 0.0 };
             vel[k] += ((thrust[k] + drag[k]) / m + gk) * dt;
@@ -472,9 +472,12 @@ fn angular_accel(
         (x, y, z_b)
     };
     let vb = [dot(p.v_mps, xb), dot(p.v_mps, yb), dot(p.v_mps, zb)];
-    let atm = atmosphere(p.r_m[0]);
+    let atm = atmos::sample(p.r_m[0]);
     let speed = norm(p.v_mps);
-    let f_aero = scale(vb, -0.5 * atm.rho_kgpm3 * speed * v.ref_area_m2 * c_aero);
+    let f_aero = scale(
+        vb,
+        -0.5 * atm.density_kgpm3 * speed * v.ref_area_m2 * c_aero,
+    );
     let x_cg = v.x_cg_m(p.m_kg);
     let m_aero = cross([v.x_cp_m - x_cg, 0.0, 0.0], f_aero);
     let (by, bz) = if axis == 1 { (beta, 0.0) } else { (0.0, beta) };
@@ -791,7 +794,7 @@ pub fn design_schedule(
     for k in 0..slots {
         let tau = k as f64 / (slots - 1) as f64;
         let p = sample(&traj, tau * tf);
-        let atm = atmosphere(p.r_m[0]);
+        let atm = atmos::sample(p.r_m[0]);
         let speed = norm(p.v_mps);
         let axis = |ax: usize, name: &str| -> Result<AxisDesign> {
             let model = linearise(&v, sc.c_aero, gmax, &p, ax)
@@ -818,8 +821,8 @@ pub fn design_schedule(
             tau,
             reference: p,
             alt_m: p.r_m[0],
-            qbar_pa: 0.5 * atm.rho_kgpm3 * speed * speed,
-            mach: speed / atm.a_mps,
+            qbar_pa: 0.5 * atm.density_kgpm3 * speed * speed,
+            mach: speed / atm.sound_speed_mps,
             pitch: axis(1, "pitch")?,
             yaw: axis(2, "yaw")?,
         });

@@ -30,7 +30,6 @@
 // Matrix and vector code follows the printed formulation with index loops.
 #![allow(clippy::needless_range_loop)]
 
-pub mod atmos;
 pub mod bind;
 pub mod check;
 pub mod discretize;

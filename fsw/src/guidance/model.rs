@@ -9,9 +9,9 @@
 //! v' = (T + D) / m + g,     D = -1/2 rho(h) S_a c(M) |v| v,   M = |v| / a(h),  h = r_x
 //! ```
 //!
-//! The atmosphere is the onboard US76 ([`super::atmos`]); `c(M)` is a [`DragModel`].
+//! The atmosphere is the onboard US76 ([`crate::atmos`]); `c(M)` is a [`DragModel`].
 
-use super::atmos;
+use crate::atmos;
 
 /// Number of states.
 pub const NX: usize = 7;

@@ -25,11 +25,11 @@
 //!       |(x_k, u_k) - (x^_k, u^_k)|_2 <= r                                       [trust region]
 //! ```
 
-use super::atmos;
 use super::discretize::{self, IntervalMatrices};
 use super::model::{DragModel, NU, NX, Scales, Vehicle};
 use super::settings::{CAeroMode, GuidanceSettings, MAX_SCVX_ITERATIONS, Objective, SettingsError};
 use super::socp::{Emitter, MAX_ROWS, MAX_VARS, Socp};
+use crate::atmos;
 use crate::solver::{Cone, ConicSolver, SolveStatus};
 use crate::traj::{MAX_NODES, Node, PlanReport, PlannerState, Trajectory, TrajectoryPlanner};
 
@@ -230,7 +230,7 @@ impl AeroCone {
         }
         let d = [-v[0] / n, -v[1] / n, -v[2] / n];
         let speed = n * self.speed_mps;
-        let rho = super::atmos::sample(x[1] * self.length_m).density_kgpm3;
+        let rho = crate::atmos::sample(x[1] * self.length_m).density_kgpm3;
         let q = 0.5 * rho * speed * speed;
         let angle = if q > 0.0 {
             self.rad_pa / q

@@ -590,7 +590,7 @@ fn worst_cone_excess_deg(s: &GuidanceSettings, out: &Trajectory) -> f64 {
         let tn = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
         let cos = -(t[0] * v[0] + t[1] * v[1] + t[2] * v[2]) / (tn * speed);
         let angle = cos.clamp(-1.0, 1.0).acos().to_degrees();
-        let q = 0.5 * super::atmos::sample(n.r_i_m[0]).density_kgpm3 * speed * speed;
+        let q = 0.5 * crate::atmos::sample(n.r_i_m[0]).density_kgpm3 * speed * speed;
         let allowed =
             (s.aero_cone_deg_kpa * 1000.0 / q).clamp(s.aero_cone_min_deg, s.aero_cone_max_deg);
         worst = worst.max(angle - allowed);

@@ -9,13 +9,13 @@
 //! ```
 //!
 //! with the thrust vector `T_i` held constant over the interval (the last command), the
-//! onboard atmosphere ([`super::atmosphere`]) and the onboard drag coefficient. Fixed-step
+//! onboard atmosphere ([`crate::atmos`]) and the onboard drag coefficient. Fixed-step
 //! RK4 with at most [`OnboardModel::max_step_s`] per step; the attitude turns at the
 //! constant body rate (exact for constant ω).
 
-use super::atmos::atmosphere;
 use super::handler::Estimate;
 use super::vec::{V3, add, norm, scale};
+use crate::atmos;
 
 /// Parameters of the onboard model.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -44,11 +44,11 @@ struct X {
 }
 
 fn deriv(model: &OnboardModel, x: &X, thrust_i_n: V3, engine_on: bool) -> X {
-    let atm = atmosphere(x.r[0]);
+    let atm = atmos::sample(x.r[0]);
     let speed = norm(x.v);
     let drag = scale(
         x.v,
-        -0.5 * atm.rho_kgpm3 * speed * model.ref_area_m2 * model.cd,
+        -0.5 * atm.density_kgpm3 * speed * model.ref_area_m2 * model.cd,
     );
     let m = x.m.max(1e-3);
     let thrust = if engine_on { thrust_i_n } else { [0.0; 3] };
@@ -57,7 +57,7 @@ fn deriv(model: &OnboardModel, x: &X, thrust_i_n: V3, engine_on: bool) -> X {
         [-model.g0_mps2, 0.0, 0.0],
     );
     let mdot = if engine_on && x.m > model.dry_mass_kg {
-        -(norm(thrust) + model.nozzle_area_m2 * atm.p_pa) / (model.isp_s * model.g0_mps2)
+        -(norm(thrust) + model.nozzle_area_m2 * atm.pressure_pa) / (model.isp_s * model.g0_mps2)
     } else {
         0.0
     };
@@ -120,7 +120,7 @@ pub fn propagate(
         v_i_mps: x.v,
         q_bi: propagate_attitude(est.q_bi, est.omega_b_rps, span_s),
         mass_kg: x.m,
-        p_amb_pa: atmosphere(x.r[0]).p_pa,
+        p_amb_pa: atmos::sample(x.r[0]).pressure_pa,
         ..*est
     }
 }

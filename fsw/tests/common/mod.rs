@@ -290,6 +290,6 @@ pub fn sensors(r: [f64; 3], v: [f64; 3], q: [f64; 4], w: [f64; 3], m: f64) -> Se
         q_bi: q,
         omega_b_rps: w,
         mass_kg: Some(m),
-        p_amb_pa: fsw::state::atmosphere(r[0]).p_pa,
+        p_amb_pa: fsw::atmos::sample(r[0]).pressure_pa,
     }
 }

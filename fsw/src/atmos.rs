@@ -1,4 +1,5 @@
-//! Onboard atmosphere: a compact US Standard Atmosphere 1976 (0–86 km), written for guidance.
+//! The one onboard atmosphere: a compact US Standard Atmosphere 1976 (0–86 km) for guidance,
+//! state propagation and control.
 //!
 //! Independent of the plant's truth model on purpose (see ARCHITECTURE.md section 1). The
 //! model is the seven-layer piecewise-linear temperature profile of US76 in *geopotential*
@@ -117,7 +118,7 @@ mod tests {
 
     /// US Standard Atmosphere 1976 (NOAA-S/T 76-1562), Table I, geometric altitude:
     /// (altitude m, temperature K, pressure Pa, density kg/m^3).
-    const TABLE: [(f64, f64, f64, f64); 8] = [
+    const TABLE: [(f64, f64, f64, f64); 9] = [
         (0.0, 288.150, 101_325.0, 1.2250),
         (5_000.0, 255.676, 54_048.0, 0.736_43),
         (10_000.0, 223.252, 26_500.0, 0.413_51),
@@ -125,6 +126,8 @@ mod tests {
         (20_000.0, 216.650, 5_529.3, 0.088_910),
         (25_000.0, 221.552, 2_549.2, 0.040_084),
         (30_000.0, 226.509, 1_197.0, 0.018_410),
+        // The 2.8 K/km layer above 32 km geopotential.
+        (40_000.0, 250.350, 287.14, 0.003_995_7),
         (50_000.0, 270.650, 79.779, 0.001_026_9),
     ];
 
