@@ -3,7 +3,13 @@
 //! `cargo run --release -p tools --example ipm_profile -- 50 200`
 //! `cargo run --release -p tools --example ipm_profile -- DIR/guidance_k50_00.cbf 200`
 //! The last line is a hash of the solution's bits (to check that a change is bit-identical).
+//! It also prints the supernode statistics of the factor: count, widths (histogram), rows.
+//! `AMALG=postorder,merge_width,zero_fraction[,min_mean_width]` (e.g. `AMALG=1,16,0.3`,
+//! `AMALG=0,0,0`) sets the supernode partition rule instead of the default; without the
+//! fourth value the supernodal factor is forced (`min_mean_width` 0; `inf` forces the scalar
+//! one).
 #![allow(clippy::unwrap_used)]
+use fsw::solver::ipm::Amalgamation;
 use fsw::solver::{ConicSolver, IpmSolver};
 fn main() {
     let a: Vec<usize> = std::env::args()
@@ -18,7 +24,16 @@ fn main() {
         Some(f) => tools::socp::cbf::parse(&std::fs::read_to_string(f).unwrap()).unwrap(),
         None => tools::socp::problems::powered_descent_lean(k, 1),
     };
-    let mut e = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 18 }>::new());
+    let mut e = Box::new(IpmSolver::<{ 1 << 18 }, { 1 << 18 }>::new());
+    if let Ok(v) = std::env::var("AMALG") {
+        let f: Vec<f64> = v.split(',').map(|t| t.trim().parse().unwrap()).collect();
+        e.set_amalgamation(Amalgamation {
+            postorder: f[0] != 0.0,
+            merge_width: f[1] as usize,
+            zero_fraction: f[2],
+            min_mean_width: f.get(3).copied().unwrap_or(0.0),
+        });
+    }
     let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
     let c0 = cpu_ns();
     let t0 = std::time::Instant::now();
@@ -34,6 +49,34 @@ fn main() {
         t0.elapsed().as_secs_f64() * 1e3 / reps as f64
     );
     println!("{:?}", e.requirement());
+    let w: Vec<usize> = e.supernode_widths().collect();
+    let mut hist = std::collections::BTreeMap::new();
+    for &k in &w {
+        let b = match k {
+            1 => "1",
+            2 => "2",
+            3..=4 => "3-4",
+            5..=8 => "5-8",
+            9..=16 => "9-16",
+            17..=32 => "17-32",
+            _ => ">32",
+        };
+        let e = hist
+            .entry((k.min(33).next_power_of_two(), b))
+            .or_insert((0usize, 0usize));
+        e.0 += 1;
+        e.1 += k;
+    }
+    let cols: usize = w.iter().sum();
+    print!(
+        "{} supernodes over {cols} columns (mean width {:.2}); widths:",
+        w.len(),
+        cols as f64 / w.len().max(1) as f64
+    );
+    for ((_, b), (cnt, c)) in &hist {
+        print!(" {b}: {cnt} ({c} cols)");
+    }
+    println!();
     // FNV-1a of the solution bits: equal hashes mean bit-identical results.
     let mut h = 0xcbf2_9ce4_8422_2325u64;
     for v in x.iter().chain(&s).chain(&z) {

@@ -50,6 +50,9 @@
 pub(crate) mod cones;
 pub(crate) mod ldl;
 pub(crate) mod order;
+pub(crate) mod sn;
+
+pub use sn::Amalgamation;
 
 use cones::{ConeSpan, Kind};
 
@@ -107,9 +110,11 @@ pub const fn workspace_f64_len(
 
 /// 32-bit integers needed (after setup) by a problem with `nnz_a` entries in `A`, `nnz_p` in
 /// `P`'s upper triangle, `nh` entries in the cone blocks of the KKT matrix (a nonnegative or
-/// zero row counts 1, a second-order cone of dimension q counts q(q+1)/2) and `nnz_l` in `L`.
-/// Setup temporarily needs more (the ordering's elimination graph), see
-/// [`IpmSolver::requirement`].
+/// zero row counts 1, a second-order cone of dimension q counts q(q+1)/2), `nnz_kkt` stored
+/// entries in the upper KKT triangle and `factor_u32` integers of the factor's structure
+/// ([`Requirement::factor_u32_len`]: `n + m + 1 + nnz(L)` for the scalar factor, the
+/// supernodal structure otherwise). Setup temporarily needs more (the ordering's
+/// elimination graph), see [`IpmSolver::requirement`].
 #[allow(clippy::too_many_arguments)]
 pub const fn workspace_u32_len(
     n: usize,
@@ -119,9 +124,9 @@ pub const fn workspace_u32_len(
     nnz_p: usize,
     nh: usize,
     nnz_kkt: usize,
-    nnz_l: usize,
+    factor_u32: usize,
 ) -> usize {
-    fixed_u32(n, m, ncones, nnz_a, nnz_p, nh, nnz_kkt) + nnz_l
+    fixed_u32(n, m, ncones, nnz_a, nnz_p, nh, nnz_kkt) + factor_u32
 }
 
 const fn fixed_u32(
@@ -134,10 +139,10 @@ const fn fixed_u32(
     nnz_kkt: usize,
 ) -> usize {
     let dim = n + m;
-    // kp, lp: dim+1 each; ki: nnz_kkt; perm: dim; maps: nnz_a + nnz_p + n + nh; cone
-    // table: 3 per cone. (The elimination tree, markers and cursors of the setup live in
-    // its scratch.)
-    2 * (dim + 1) + nnz_kkt + dim + nnz_a + nnz_p + n + nh + 3 * ncones
+    // kp: dim+1; ki: nnz_kkt; perm: dim; maps: nnz_a + nnz_p + n + nh; cone table: 3 per
+    // cone. (The elimination tree, markers and cursors of the setup live in its scratch;
+    // the factor's structure follows the fixed part.)
+    (dim + 1) + nnz_kkt + dim + nnz_a + nnz_p + n + nh + 3 * ncones
 }
 
 /// Sizes of one set-up problem.
@@ -151,7 +156,14 @@ struct Layout {
     nnz_p: usize,
     nh: usize,
     nnz_k: usize,
+    /// Stored entries of the supernodal panels (explicit zeros included).
     nnz_l: usize,
+    /// Supernodes.
+    ns: usize,
+    /// Length of the supernodes' row lists.
+    nrows: usize,
+    /// Supernodal factor (else the scalar one by rows).
+    supernodal: bool,
     /// FNV-1a hash of the sparsity pattern and cones (with the sizes above it identifies the
     /// problem family whose symbolic factorisation is cached).
     hash: u64,
@@ -201,6 +213,26 @@ impl Layout {
             self.nnz_k,
             self.nnz_l,
         )
+    }
+
+    fn shape(&self) -> sn::Shape {
+        sn::Shape {
+            dim: self.dim,
+            nnz_k: self.nnz_k,
+            ns: self.ns,
+            nrows: self.nrows,
+            nnz_l: self.nnz_l,
+        }
+    }
+
+    /// `u32`s of the factor's structure: `lp` and `li` (scalar) or the supernodal structure
+    /// and its scratch.
+    fn factor_u32(&self) -> usize {
+        if self.supernodal {
+            self.shape().len()
+        } else {
+            self.dim + 1 + self.nnz_l
+        }
     }
 
     fn fixed_u32(&self) -> usize {
@@ -310,14 +342,14 @@ impl<'a> FWs<'a> {
 struct IWs<'a> {
     kp: &'a mut [u32],
     ki: &'a mut [u32],
-    lp: &'a mut [u32],
     perm: &'a mut [u32],
     map_a: &'a mut [u32],
     map_p: &'a mut [u32],
     map_xdiag: &'a mut [u32],
     map_h: &'a mut [u32],
     cones: &'a mut [u32],
-    /// `li` after setup; scratch during setup.
+    /// The factor's structure after setup (`lp`, `li` or the supernodal structure and its
+    /// scratch); scratch during setup.
     tail: &'a mut [u32],
 }
 
@@ -328,7 +360,6 @@ impl<'a> IWs<'a> {
         Self {
             kp: take(&mut r, dim + 1),
             ki: take(&mut r, l.nnz_k),
-            lp: take(&mut r, dim + 1),
             perm: take(&mut r, dim),
             map_a: take(&mut r, l.nnz_a),
             map_p: take(&mut r, l.nnz_p),
@@ -364,12 +395,28 @@ pub struct Requirement {
     pub u32_setup_len: usize,
     /// Stored entries of the upper KKT triangle.
     pub nnz_kkt: usize,
-    /// Stored entries of the factor `L`.
+    /// Stored entries of the factor `L`: its structural nonzeros for the scalar factor; for
+    /// the supernodal one, its panels (explicit zeros of the relaxed amalgamation and the
+    /// diagonal blocks' pivot slots included).
     pub nnz_l: usize,
-    /// Multiply-adds of one numeric factorisation (`Σ_k Σ_{c ∈ row k} (|row c| + 1)`).
+    /// `u32`s of the factor's structure (the last argument of [`workspace_u32_len`]).
+    pub factor_u32_len: usize,
+    /// Multiply-adds of one numeric factorisation of the factor in use (scalar:
+    /// `Σ_k Σ_{c ∈ row k} (|row c| + 1)`; supernodal: the dots of the updates and of the
+    /// dense panel factorisations, explicit zeros included).
     pub factor_flops: usize,
-    /// Longest row of `L`.
+    /// Longest row of `L` (structural).
     pub max_row_l: usize,
+    /// Whether the supernodal factor is in use (see [`Amalgamation::min_mean_width`]).
+    pub supernodal: bool,
+    /// Supernodes of the supernodal partition (computed whether or not it is used).
+    pub supernodes: usize,
+    /// Widest supernode (columns).
+    pub max_supernode: usize,
+    /// Stored entries of the supernodal panels (explicit zeros included), used or not.
+    pub sn_nnz_l: usize,
+    /// Multiply-adds of one supernodal factorisation, used or not.
+    pub sn_flops: usize,
 }
 
 impl Requirement {
@@ -393,6 +440,7 @@ pub struct IpmSolver<const F: usize, const I: usize> {
     layout: Layout,
     ready: bool,
     req: Requirement,
+    amalg: Amalgamation,
 }
 
 impl<const F: usize, const I: usize> Default for IpmSolver<F, I> {
@@ -432,6 +480,9 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
                 nh: 0,
                 nnz_k: 0,
                 nnz_l: 0,
+                ns: 0,
+                nrows: 0,
+                supernodal: false,
                 hash: 0,
             },
             ready: false,
@@ -441,10 +492,40 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
                 u32_setup_len: 0,
                 nnz_kkt: 0,
                 nnz_l: 0,
+                factor_u32_len: 0,
                 factor_flops: 0,
                 max_row_l: 0,
+                supernodal: false,
+                supernodes: 0,
+                max_supernode: 0,
+                sn_nnz_l: 0,
+                sn_flops: 0,
             },
+            amalg: Amalgamation::DEFAULT,
         }
+    }
+
+    /// Sets the supernode partition rule (postorder, relaxed amalgamation) used by the next
+    /// setup, and forces that setup. The default is [`Amalgamation::DEFAULT`].
+    pub fn set_amalgamation(&mut self, rule: Amalgamation) {
+        self.amalg = rule;
+        self.ready = false;
+    }
+
+    /// Widths (columns) of the supernodes of the problem set up last, when it uses the
+    /// supernodal factor (empty otherwise).
+    pub fn supernode_widths(&self) -> impl Iterator<Item = usize> + '_ {
+        let lay = self.layout;
+        let fixed = if self.ready { lay.fixed_u32() } else { 0 };
+        let sh = lay.shape();
+        let w = self.ibuf.get(fixed..).unwrap_or(&[]);
+        let ns = if self.ready && lay.supernodal {
+            lay.ns
+        } else {
+            0
+        };
+        let sup = sn::Sn::view(w, &sh).sup;
+        sup.windows(2).map(|w| (w[1] - w[0]) as usize).take(ns)
     }
 
     /// Bytes of workspace this solver type holds (`8F + 4I`).
@@ -476,7 +557,7 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
             + lay.nnz_k
             + (6 * dim + order::blocks(dim) + 2 * lay.nnz_k)
                 .max(2 * lay.m + 1 + 2 * lay.nnz_a)
-                .max(lay.nnz_k + 2 * dim);
+                .max(lay.nnz_k + 7 * dim);
         if ifix + scratch_min > I {
             return Err(ProblemError::WorkspaceTooSmall {
                 needed: 4 * (ifix + scratch_min),
@@ -490,25 +571,40 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
             });
         }
         let mut iw = IWs::carve(&mut self.ibuf, &lay);
-        let (peak, flops, max_row) = build_symbolic(problem, &lay, &mut iw)?;
-        let nnz_l = iw.lp[dim] as usize;
+        let sy = build_symbolic(problem, &lay, &mut iw, self.amalg)?;
         let mut lay = lay;
-        lay.nnz_l = nnz_l;
+        lay.supernodal = sy.supernodal;
+        if sy.supernodal {
+            lay.nnz_l = sy.shape.nnz_l;
+            lay.ns = sy.shape.ns;
+            lay.nrows = sy.shape.nrows;
+        } else {
+            lay.nnz_l = sy.stats.nnz_exact;
+        }
         let ftot = lay.f64_total();
+        let ulen = ifix + lay.factor_u32();
         self.req = Requirement {
             f64_len: ftot,
-            u32_len: ifix + nnz_l,
-            u32_setup_len: ifix + peak,
+            u32_len: ulen,
+            u32_setup_len: ifix + sy.peak,
             nnz_kkt: lay.nnz_k,
-            nnz_l,
-            factor_flops: 0,
-            max_row_l: 0,
+            nnz_l: lay.nnz_l,
+            factor_u32_len: lay.factor_u32(),
+            factor_flops: if sy.supernodal {
+                sy.stats.flops
+            } else {
+                sy.scalar_flops
+            },
+            max_row_l: sy.stats.max_row,
+            supernodal: sy.supernodal,
+            supernodes: sy.shape.ns,
+            max_supernode: sy.stats.max_width,
+            sn_nnz_l: sy.shape.nnz_l,
+            sn_flops: sy.stats.flops,
         };
-        self.req.factor_flops = flops;
-        self.req.max_row_l = max_row;
-        if ifix + nnz_l > I {
+        if ulen > I {
             return Err(ProblemError::WorkspaceTooSmall {
-                needed: 4 * (ifix + nnz_l),
+                needed: 4 * ulen,
                 available: 4 * I,
             });
         }
@@ -550,7 +646,7 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
         let mut fw = FWs::carve(&mut self.fbuf, &lay);
         let mut iw = IWs::carve(&mut self.ibuf, &lay);
         let tail = core::mem::take(&mut iw.tail);
-        let nl = lay.nnz_l.min(tail.len());
+        let nl = lay.factor_u32().min(tail.len());
         let li = &mut tail[..nl];
         let cscale = equilibrate(problem, &lay, &mut fw, &iw);
         let (dsc, esc) = (core::mem::take(&mut fw.dsc), core::mem::take(&mut fw.esc));
@@ -695,6 +791,9 @@ fn layout_of(p: &ConicProblem<'_>) -> Layout {
         nh,
         nnz_k,
         nnz_l: 0,
+        ns: 0,
+        nrows: 0,
+        supernodal: false,
         hash: pattern_hash(p),
     }
 }
@@ -732,14 +831,15 @@ fn pattern_hash(p: &ConicProblem<'_>) -> u64 {
     h
 }
 
-/// Builds the permuted KKT pattern, the value maps, the ordering and the elimination tree.
-/// Returns the peak scratch use (u32 entries past the fixed part), the factorisation's
-/// multiply-adds and the longest row of `L`.
+/// Builds the permuted KKT pattern, the value maps, the ordering (minimum degree, then the
+/// postorder of the elimination tree when the supernodal factor is used) and the symbolic
+/// factor (supernodal, or the scalar factor's `lp` and row patterns).
 fn build_symbolic(
     p: &ConicProblem<'_>,
     lay: &Layout,
     iw: &mut IWs<'_>,
-) -> Result<(usize, usize, usize), ProblemError> {
+    relax: Amalgamation,
+) -> Result<Symbolic, ProblemError> {
     let (n, m, dim) = (lay.n, lay.m, lay.dim);
     // Cone table and pattern copies.
     let mut row = 0usize;
@@ -847,38 +947,44 @@ fn build_symbolic(
             available: 4 * (pool_len + dim + 1 + lay.nnz_k),
         },
     })?;
-    // After the ordering: the map of each pattern entry, the inverse permutation and a
-    // column cursor.
+    // After the ordering: the map of each pattern entry, the inverse permutation, a column
+    // cursor, the minimum-degree order, and for the postorder and the supernode analysis
+    // the elimination tree and four more work arrays (plus one).
     let (qmap, rest2) = rest.split_at_mut(lay.nnz_k);
     let (iperm, rest2) = rest2.split_at_mut(dim);
-    let next = &mut rest2[..dim];
-    let peak = dim + 1 + lay.nnz_k + md_used.max(lay.nnz_k + 2 * dim);
-    for k in 0..dim {
-        iperm[iw.perm[k] as usize] = k as u32;
-    }
-    // Permuted upper pattern: count, cumulate, fill; remember where each entry went.
-    iw.kp.fill(0);
-    for j in 0..dim {
-        for t in ocol[j] as usize..ocol[j + 1] as usize {
-            let i = orow[t] as usize;
-            let (pi, pj) = (iperm[i], iperm[j]);
-            let col = pi.max(pj) as usize;
-            iw.kp[col + 1] += 1;
+    let (next, rest2) = rest2.split_at_mut(dim);
+    let (mdperm, rest2) = rest2.split_at_mut(dim);
+    let awork = &mut rest2[..5 * dim + 1];
+    let peak = dim + 1 + lay.nnz_k + md_used.max(lay.nnz_k + 8 * dim + 1);
+    permute_pattern(dim, ocol, orow, iw.perm, iperm, next, iw.kp, iw.ki, qmap);
+    let try_sn = relax.min_mean_width.is_finite();
+    let mut supernodal = false;
+    let mut analysed = (sn::Shape::default(), sn::Stats::default());
+    if try_sn {
+        if relax.postorder {
+            // Postorder of the elimination tree of the ordered pattern: the same fill and
+            // flops, but every supernode becomes a run of consecutive columns.
+            let (parent, r) = awork.split_at_mut(dim);
+            let (w1, r) = r.split_at_mut(dim);
+            let (w2, r) = r.split_at_mut(dim);
+            let (w3, r) = r.split_at_mut(dim);
+            let post = &mut r[..dim];
+            if !ldl::etree(dim, iw.kp, iw.ki, w1, parent) {
+                return Err(ProblemError::Backend);
+            }
+            sn::postorder(dim, parent, w1, w2, w3, post);
+            mdperm.copy_from_slice(iw.perm);
+            for k in 0..dim {
+                iw.perm[k] = mdperm[post[k] as usize];
+            }
+            permute_pattern(dim, ocol, orow, iw.perm, iperm, next, iw.kp, iw.ki, qmap);
         }
-    }
-    for j in 0..dim {
-        iw.kp[j + 1] += iw.kp[j];
-    }
-    next.copy_from_slice(&iw.kp[..dim]);
-    for j in 0..dim {
-        for t in ocol[j] as usize..ocol[j + 1] as usize {
-            let i = orow[t] as usize;
-            let (pi, pj) = (iperm[i], iperm[j]);
-            let (r, col) = (pi.min(pj), pi.max(pj) as usize);
-            let pos = next[col] as usize;
-            iw.ki[pos] = r;
-            qmap[t] = pos as u32;
-            next[col] += 1;
+        analysed =
+            sn::analyse(dim, iw.kp, iw.ki, awork, relax).map_err(|_| ProblemError::Backend)?;
+        supernodal = dim as f64 >= relax.min_mean_width * analysed.0.ns as f64;
+        if !supernodal && relax.postorder {
+            iw.perm.copy_from_slice(mdperm);
+            permute_pattern(dim, ocol, orow, iw.perm, iperm, next, iw.kp, iw.ki, qmap);
         }
     }
     for v in iw
@@ -890,38 +996,137 @@ fn build_symbolic(
     {
         *v = qmap[*v as usize];
     }
-    // Elimination tree, then the row patterns of `L`. The scratch above is dead now: the
-    // tree and a marker live at the end of the tail, the pattern of `L` goes to its start.
+    // The factor's structure, at the start of the tail (the scratch above is dead now).
+    let fixed = lay.fixed_u32();
     let tl = tail.len();
-    if tl < 2 * dim {
+    let (shape, stats) = if supernodal {
+        sn::symbolic(dim, iw.kp, iw.ki, tail, relax).map_err(|e| match e {
+            sn::SymError::TooSmall(need) => ProblemError::WorkspaceTooSmall {
+                needed: 4 * (fixed + need),
+                available: 4 * (fixed + tl),
+            },
+            sn::SymError::Pattern => ProblemError::Backend,
+        })?
+    } else {
+        analysed
+    };
+    let peak = peak.max(stats.peak);
+    if supernodal {
+        if shape.len() > tl {
+            return Err(ProblemError::WorkspaceTooSmall {
+                needed: 4 * (fixed + shape.len()),
+                available: 4 * (fixed + tl),
+            });
+        }
+        return Ok(Symbolic {
+            peak: peak.max(shape.len()),
+            shape,
+            stats,
+            supernodal,
+            scalar_flops: 0,
+        });
+    }
+    // Scalar factor: the elimination tree, then the row patterns of `L`. `lp` and the
+    // pattern of `L` go to the start of the tail, the tree and a marker to its end.
+    if tl < 3 * dim + 1 {
         return Err(ProblemError::Backend);
     }
     let (head, tree) = tail.split_at_mut(tl - 2 * dim);
+    let (lp, head) = head.split_at_mut(dim + 1);
     let (mark, parent) = tree.split_at_mut(dim);
     if !ldl::etree(dim, iw.kp, iw.ki, mark, parent) {
         return Err(ProblemError::Backend);
     }
-    let nnz_l = ldl::row_counts(dim, iw.kp, iw.ki, parent, mark, iw.lp);
-    let fixed = lay.fixed_u32();
+    let nnz_l = ldl::row_counts(dim, iw.kp, iw.ki, parent, mark, lp);
     if nnz_l > head.len() {
         return Err(ProblemError::WorkspaceTooSmall {
-            needed: 4 * (fixed + nnz_l + 2 * dim),
+            needed: 4 * (fixed + nnz_l + 3 * dim + 1),
             available: 4 * (fixed + tl),
         });
     }
-    ldl::row_pattern(dim, iw.kp, iw.ki, parent, mark, iw.lp, &mut head[..nnz_l]);
-    let peak = peak.max(nnz_l + 2 * dim);
-    let tail = head;
+    ldl::row_pattern(dim, iw.kp, iw.ki, parent, mark, lp, &mut head[..nnz_l]);
+    let peak = peak.max(nnz_l + 3 * dim + 1);
+    let li = &head[..nnz_l];
     let (mut flops, mut max_row) = (0usize, 0usize);
     for k in 0..dim {
-        let (a, b) = (iw.lp[k] as usize, iw.lp[k + 1] as usize);
+        let (a, b) = (lp[k] as usize, lp[k + 1] as usize);
         max_row = max_row.max(b - a);
-        for &c in &tail[a..b] {
+        for &c in &li[a..b] {
             let c = c as usize;
-            flops += 1 + (iw.lp[c + 1] - iw.lp[c]) as usize;
+            flops += 1 + (lp[c + 1] - lp[c]) as usize;
         }
     }
-    Ok((peak, flops, max_row))
+    let stats = sn::Stats {
+        nnz_exact: nnz_l,
+        max_row,
+        ..stats
+    };
+    Ok(Symbolic {
+        peak,
+        shape,
+        stats,
+        supernodal,
+        scalar_flops: flops,
+    })
+}
+
+/// What [`build_symbolic`] found.
+struct Symbolic {
+    /// Peak scratch use (u32 entries past the fixed part).
+    peak: usize,
+    /// The supernodal partition's shape (used or not, after the postorder; zero when not
+    /// analysed).
+    shape: sn::Shape,
+    /// Its statistics; `nnz_exact` and `max_row` are those of `L` in the order used.
+    stats: sn::Stats,
+    /// Whether the supernodal factor is used.
+    supernodal: bool,
+    /// Multiply-adds of the scalar factorisation (when used).
+    scalar_flops: usize,
+}
+
+/// The permuted upper pattern `kp`/`ki` of the original one (`ocol`/`orow`) under `perm`;
+/// `qmap[t]` is where original entry `t` went. `iperm` and `next` are scratch.
+#[allow(clippy::too_many_arguments)]
+fn permute_pattern(
+    dim: usize,
+    ocol: &[u32],
+    orow: &[u32],
+    perm: &[u32],
+    iperm: &mut [u32],
+    next: &mut [u32],
+    kp: &mut [u32],
+    ki: &mut [u32],
+    qmap: &mut [u32],
+) {
+    for k in 0..dim {
+        iperm[perm[k] as usize] = k as u32;
+    }
+    // Count, cumulate, fill; remember where each entry went.
+    kp.fill(0);
+    for j in 0..dim {
+        for t in ocol[j] as usize..ocol[j + 1] as usize {
+            let i = orow[t] as usize;
+            let (pi, pj) = (iperm[i], iperm[j]);
+            let col = pi.max(pj) as usize;
+            kp[col + 1] += 1;
+        }
+    }
+    for j in 0..dim {
+        kp[j + 1] += kp[j];
+    }
+    next.copy_from_slice(&kp[..dim]);
+    for j in 0..dim {
+        for t in ocol[j] as usize..ocol[j + 1] as usize {
+            let i = orow[t] as usize;
+            let (pi, pj) = (iperm[i], iperm[j]);
+            let (r, col) = (pi.min(pj), pi.max(pj) as usize);
+            let pos = next[col] as usize;
+            ki[pos] = r;
+            qmap[t] = pos as u32;
+            next[col] += 1;
+        }
+    }
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -1205,21 +1410,39 @@ impl State<'_, '_> {
     }
 
     fn factor_once(&mut self, fw: &mut FWs<'_>, iw: &mut IWs<'_>, li: &mut [u32]) -> Option<usize> {
-        let r = ldl::factor(
-            self.lay.dim,
-            iw.kp,
-            iw.ki,
-            fw.kx,
-            iw.lp,
-            li,
-            fw.lx,
-            fw.dinv,
-            iw.perm,
-            self.lay.n,
-            DYN_REG_EPS,
-            DYN_REG_DELTA,
-            fw.kb,
-        );
+        let lay = &self.lay;
+        let r = if lay.supernodal {
+            let (sy, mut scr) = sn::Sn::split(li, &lay.shape());
+            sn::factor(
+                &sy,
+                &mut scr,
+                fw.kx,
+                fw.lx,
+                fw.dinv,
+                iw.perm,
+                lay.n,
+                DYN_REG_EPS,
+                DYN_REG_DELTA,
+                fw.kb,
+            )
+        } else {
+            let (lp, li) = li.split_at((lay.dim + 1).min(li.len()));
+            ldl::factor(
+                lay.dim,
+                iw.kp,
+                iw.ki,
+                fw.kx,
+                lp,
+                li,
+                fw.lx,
+                fw.dinv,
+                iw.perm,
+                lay.n,
+                DYN_REG_EPS,
+                DYN_REG_DELTA,
+                fw.kb,
+            )
+        };
         self.nreg = r.unwrap_or(1);
         r
     }
@@ -1655,6 +1878,15 @@ impl State<'_, '_> {
     }
 }
 
+/// The structure of the factor in use.
+#[derive(Clone, Copy)]
+enum Fac<'a> {
+    /// Scalar factor by rows (`ipm/ldl.rs`).
+    Rows { lp: &'a [u32], li: &'a [u32] },
+    /// Supernodal factor (`ipm/sn.rs`).
+    Sn(sn::Sn<'a>),
+}
+
 /// The factored KKT system, borrowed for the solves.
 struct Kkt<'a> {
     dim: usize,
@@ -1663,8 +1895,7 @@ struct Kkt<'a> {
     kp: &'a [u32],
     ki: &'a [u32],
     kx: &'a [f64],
-    lp: &'a [u32],
-    li: &'a [u32],
+    fac: Fac<'a>,
     lx: &'a [f64],
     dinv: &'a [f64],
     perm: &'a [u32],
@@ -1681,11 +1912,53 @@ impl<'a> Kkt<'a> {
             kp: iw.kp,
             ki: iw.ki,
             kx,
-            lp: iw.lp,
-            li,
+            fac: if lay.supernodal {
+                Fac::Sn(sn::Sn::view(li, &lay.shape()))
+            } else {
+                let (lp, li) = li.split_at((lay.dim + 1).min(li.len()));
+                Fac::Rows { lp, li }
+            },
             lx,
             dinv,
             perm: iw.perm,
+        }
+    }
+
+    /// `x = (L D Lᵀ)⁻¹ P b` (see `ldl::solve_perm`, `sn::solve_perm`).
+    fn solve_perm(&self, b: &[f64], x: &mut [f64]) {
+        let (dim, dinv, perm) = (self.dim, self.dinv, self.perm);
+        match self.fac {
+            Fac::Rows { lp, li } => ldl::solve_perm(dim, lp, li, self.lx, dinv, perm, b, x),
+            Fac::Sn(f) => sn::solve_perm(&f, self.lx, &dinv[..dim], &perm[..dim], b, x),
+        }
+    }
+
+    /// `x ← (L D Lᵀ)⁻¹ x` (permuted order).
+    fn solve(&self, x: &mut [f64]) {
+        let (dim, dinv) = (self.dim, self.dinv);
+        match self.fac {
+            Fac::Rows { lp, li } => ldl::solve(dim, lp, li, self.lx, dinv, x),
+            Fac::Sn(f) => sn::solve(&f, self.lx, &dinv[..dim], x),
+        }
+    }
+
+    /// [`Self::solve_perm`] of two right-hand sides into the interleaved `x`.
+    fn solve_perm2(&self, b0: &[f64], b1: &[f64], x: &mut [f64]) {
+        let (dim, dinv, perm) = (self.dim, self.dinv, self.perm);
+        match self.fac {
+            Fac::Rows { lp, li } => {
+                ldl::solve_perm2(dim, lp, li, self.lx, dinv, perm, b0, b1, x);
+            }
+            Fac::Sn(f) => sn::solve_perm2(&f, self.lx, &dinv[..dim], &perm[..dim], b0, b1, x),
+        }
+    }
+
+    /// [`Self::solve`] of two interleaved columns.
+    fn solve2(&self, x: &mut [f64]) {
+        let (dim, dinv) = (self.dim, self.dinv);
+        match self.fac {
+            Fac::Rows { lp, li } => ldl::solve2(dim, lp, li, self.lx, dinv, x),
+            Fac::Sn(f) => sn::solve2(&f, self.lx, &dinv[..dim], x),
         }
     }
 
@@ -1714,7 +1987,7 @@ fn kkt_solve(k: &Kkt<'_>, kb: &mut [f64], rhs: &mut [f64], checked: bool) -> boo
     let (px, rest) = kb.split_at_mut(dim);
     let (pr, rest) = rest.split_at_mut(dim);
     let pe = &mut rest[..dim];
-    ldl::solve_perm(dim, k.lp, k.li, k.lx, k.dinv, k.perm, rhs, px);
+    k.solve_perm(rhs, px);
     let normb = norm_inf(rhs);
     let tol = IR_ABSTOL + IR_RELTOL * normb;
     let residual = |src: &[f64], pr: &mut [f64], rhs: &[f64]| -> f64 {
@@ -1737,7 +2010,7 @@ fn kkt_solve(k: &Kkt<'_>, kb: &mut [f64], rhs: &mut [f64], checked: bool) -> boo
         }
         let last = norme;
         // Correction e = K⁻¹ r, candidate pe = px + e.
-        ldl::solve(dim, k.lp, k.li, k.lx, k.dinv, pr);
+        k.solve(pr);
         if !checked {
             for (x, &e) in px.iter_mut().zip(pr.iter()) {
                 *x += e;
@@ -1773,7 +2046,7 @@ fn kkt_solve(k: &Kkt<'_>, kb: &mut [f64], rhs: &mut [f64], checked: bool) -> boo
 fn kkt_solve2(k: &Kkt<'_>, kb: &mut [f64], rhs0: &mut [f64], rhs1: &mut [f64]) -> bool {
     let dim = k.dim.min(rhs0.len()).min(rhs1.len()).min(kb.len() / 4);
     let (px, pr) = kb[..4 * dim].split_at_mut(2 * dim);
-    ldl::solve_perm2(dim, k.lp, k.li, k.lx, k.dinv, k.perm, rhs0, rhs1, px);
+    k.solve_perm2(rhs0, rhs1, px);
     let tol0 = IR_ABSTOL + IR_RELTOL * norm_inf(rhs0);
     let tol1 = IR_ABSTOL + IR_RELTOL * norm_inf(rhs1);
     ldl::sym_mul2(dim, k.kp, k.ki, k.kx, px, pr);
@@ -1796,7 +2069,7 @@ fn kkt_solve2(k: &Kkt<'_>, kb: &mut [f64], rhs0: &mut [f64], rhs1: &mut [f64]) -
     }
     let (c0, c1) = (n0 > tol0, n1 > tol1);
     if c0 || c1 {
-        ldl::solve2(dim, k.lp, k.li, k.lx, k.dinv, pr);
+        k.solve2(pr);
         for (x, e) in px.chunks_exact_mut(2).zip(pr.chunks_exact(2)) {
             if c0 {
                 x[0] += e[0];

@@ -377,7 +377,14 @@ fn layout_matches_const_fn_sizes() {
     assert_eq!(
         req.u32_len,
         workspace_u32_len(
-            lay.n, lay.m, lay.ncones, lay.nnz_a, lay.nnz_p, lay.nh, lay.nnz_k, lay.nnz_l
+            lay.n,
+            lay.m,
+            lay.ncones,
+            lay.nnz_a,
+            lay.nnz_p,
+            lay.nh,
+            lay.nnz_k,
+            req.factor_u32_len
         )
     );
 }
