@@ -241,3 +241,70 @@ fn powered_descent_family_matches_clarabel() {
         }
     }
 }
+
+/// The supernodal factor (`fsw::solver::ipm::Amalgamation`; the guidance SOCPs use the scalar
+/// one by the default rule, so it is forced here) on the seeded random problems and the
+/// powered-descent family: the same statuses and objectives as the known optimum and as the
+/// scalar factor.
+#[test]
+fn supernodal_factor_solves_the_random_and_powered_descent_problems() {
+    use fsw::solver::ipm::Amalgamation;
+    let forced = Amalgamation {
+        min_mean_width: 0.0,
+        ..Amalgamation::DEFAULT
+    };
+    let mut sn = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 17 }>::new());
+    let mut sc = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 17 }>::new());
+    let mut faults: Vec<String> = Vec::new();
+    let mut widths = (0usize, 0usize);
+    let mut run = |p: &OwnedProblem, known: Option<f64>, tag: String| {
+        let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
+        sn.set_amalgamation(forced);
+        let e = sn.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
+        assert!(sn.requirement().supernodal, "{tag}");
+        widths.0 += sn.supernode_widths().sum::<usize>();
+        widths.1 += sn.requirement().supernodes;
+        let r = sc.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
+        let want = known.unwrap_or(r.objective);
+        if e.status != SolveStatus::Solved || r.status != SolveStatus::Solved {
+            faults.push(format!("{tag}: {:?} (scalar {:?})", e.status, r.status));
+        } else if rel(e.objective, want) >= 1e-6 || rel(e.objective, r.objective) >= 1e-6 {
+            faults.push(format!(
+                "{tag}: {} vs {want} (scalar {})",
+                e.objective, r.objective
+            ));
+        }
+    };
+    for kind in 0..3u32 {
+        for seed in 0..100u64 {
+            let g = problems::random_kkt(1000 * u64::from(kind) + seed, kind);
+            run(
+                &g.problem,
+                Some(g.objective),
+                format!("kind {kind} seed {seed}"),
+            );
+        }
+    }
+    for k in [10usize, 30] {
+        run(
+            &problems::powered_descent(k, 1),
+            None,
+            format!("PD K = {k}"),
+        );
+        run(
+            &problems::powered_descent_qp(k, 1),
+            None,
+            format!("PD QP K = {k}"),
+        );
+    }
+    assert!(
+        faults.is_empty(),
+        "{} faults:\n{}",
+        faults.len(),
+        faults.join("\n")
+    );
+    println!(
+        "supernodal: {} columns in {} supernodes over the 304 problems",
+        widths.0, widths.1
+    );
+}

@@ -926,3 +926,265 @@ pub(crate) fn solve_perm2(
     }
     solve2(sn, lx, dinv, x);
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::{vec, vec::Vec};
+
+    /// Seeded xorshift64 uniform numbers in [0, 1).
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// A seeded random quasi-definite upper CSC matrix of dimension `dim` whose pivots are
+    /// mixed primal/dual through a random `perm` (`perm[k] < np`: primal).
+    fn random_kkt(
+        rnd: &mut impl FnMut() -> f64,
+        dim: usize,
+        density: f64,
+    ) -> (Vec<u32>, Vec<u32>, Vec<f64>, Vec<u32>, usize) {
+        let np = dim / 2;
+        let mut perm: Vec<u32> = (0..dim as u32).collect();
+        for i in (1..dim).rev() {
+            let j = (rnd() * (i + 1) as f64) as usize % (i + 1);
+            perm.swap(i, j);
+        }
+        let (mut kp, mut ki, mut kx) = (vec![0u32], Vec::new(), Vec::new());
+        for j in 0..dim {
+            for i in 0..j {
+                if rnd() < density {
+                    ki.push(i as u32);
+                    kx.push(rnd() - 0.5);
+                }
+            }
+            ki.push(j as u32);
+            let primal = (perm[j] as usize) < np;
+            kx.push(if primal { 3.0 + rnd() } else { -3.0 - rnd() } * dim as f64);
+            kp.push(ki.len() as u32);
+        }
+        (kp, ki, kx, perm, np)
+    }
+
+    struct Sym {
+        w: Vec<u32>,
+        shape: Shape,
+        stats: Stats,
+    }
+
+    fn build(kp: &[u32], ki: &[u32], relax: Amalgamation) -> Sym {
+        let dim = kp.len() - 1;
+        let mut w = vec![0u32; 64 * dim + 4 * ki.len() + 64];
+        let (shape, stats) = symbolic(dim, kp, ki, &mut w, relax).unwrap();
+        // The analysis without the structure gives the same partition.
+        let mut a = vec![0u32; 4 * dim + 1];
+        let (sa, ta) = analyse(dim, kp, ki, &mut a, relax).unwrap();
+        assert_eq!(sa, shape);
+        assert_eq!(
+            (ta.flops, ta.nnz_exact, ta.max_row),
+            (stats.flops, stats.nnz_exact, stats.max_row)
+        );
+        w.truncate(shape.len());
+        Sym { w, shape, stats }
+    }
+
+    const RULES: [Amalgamation; 4] = [
+        Amalgamation {
+            postorder: false,
+            merge_width: 0,
+            zero_fraction: 0.0,
+            min_mean_width: 0.0,
+        },
+        Amalgamation {
+            postorder: false,
+            merge_width: 4,
+            zero_fraction: 0.1,
+            min_mean_width: 0.0,
+        },
+        Amalgamation {
+            postorder: false,
+            merge_width: 16,
+            zero_fraction: 0.3,
+            min_mean_width: 0.0,
+        },
+        Amalgamation {
+            postorder: false,
+            merge_width: 1000,
+            zero_fraction: 1.0,
+            min_mean_width: 0.0,
+        },
+    ];
+
+    /// `L` and `D` of the supernodal factor equal the scalar row-by-row factor's
+    /// (`ldl::factor`, itself checked against a dense elimination) to rounding, for every
+    /// amalgamation rule; entries of the supernodal structure outside `L`'s pattern (the
+    /// explicit zeros of amalgamation) are exactly zero.
+    #[test]
+    fn matches_the_scalar_factor_for_every_amalgamation_rule() {
+        let mut rnd = uniform(0x51ed_270b_0a3c_9e11);
+        for case in 0..40 {
+            let dim = 3 + case % 29;
+            let (kp, ki, kx, perm, np) = random_kkt(&mut rnd, dim, 0.15 + 0.1 * (case % 3) as f64);
+            // Scalar reference.
+            let (mut work, mut parent) = (vec![0u32; dim], vec![0u32; dim]);
+            assert!(ldl::etree(dim, &kp, &ki, &mut work, &mut parent));
+            let mut lp = vec![0u32; dim + 1];
+            let nnzl = ldl::row_counts(dim, &kp, &ki, &parent, &mut work, &mut lp);
+            let mut li = vec![0u32; nnzl];
+            ldl::row_pattern(dim, &kp, &ki, &parent, &mut work, &lp, &mut li);
+            let (mut lx, mut dinv, mut y) = (vec![0.0; nnzl], vec![0.0; dim], vec![0.0; dim]);
+            let nr = ldl::factor(
+                dim, &kp, &ki, &kx, &lp, &li, &mut lx, &mut dinv, &perm, np, 1e-13, 2e-7, &mut y,
+            )
+            .unwrap();
+            let mut dense = vec![vec![0.0; dim]; dim];
+            for r in 0..dim {
+                for q in lp[r] as usize..lp[r + 1] as usize {
+                    dense[r][li[q] as usize] = lx[q];
+                }
+            }
+            for rule in RULES {
+                let mut s = build(&kp, &ki, rule);
+                assert_eq!(s.stats.nnz_exact, nnzl);
+                let (sn, mut scr) = Sn::split(&mut s.w, &s.shape);
+                let (mut sx, mut sd) = (vec![0.0; s.shape.nnz_l], vec![0.0; dim]);
+                let mut wf = vec![0.0; 4 * dim];
+                let nr2 = factor(
+                    &sn, &mut scr, &kx, &mut sx, &mut sd, &perm, np, 1e-13, 2e-7, &mut wf,
+                )
+                .unwrap();
+                assert_eq!(nr, nr2);
+                let sn = Sn::view(&s.w, &s.shape);
+                for j in 0..dim {
+                    let d = 1.0 / dinv[j];
+                    assert!(
+                        (sn.entry(&sx, j, j) - d).abs() <= 1e-12 * d.abs(),
+                        "case {case} d{j}"
+                    );
+                    assert!((1.0 / sd[j] - d).abs() <= 1e-12 * d.abs());
+                    for i in j + 1..dim {
+                        let (got, want) = (sn.entry(&sx, i, j), dense[i][j]);
+                        if want == 0.0
+                            && !li[lp[i] as usize..lp[i + 1] as usize].contains(&(j as u32))
+                        {
+                            assert_eq!(got, 0.0, "case {case} explicit zero L[{i},{j}]");
+                        } else {
+                            assert!(
+                                (got - want).abs() <= 1e-12 * (1.0 + want.abs()),
+                                "case {case} L[{i},{j}] {got} {want} {rule:?}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The supernodal solves solve (`K x = P b`), and the two-column kernels give per column
+    /// exactly the single-column results.
+    #[test]
+    fn solves_solve_and_two_column_solves_are_bit_identical() {
+        let mut rnd = uniform(0x2f1b_77c4_9d0e_3a65);
+        for case in 0..30 {
+            let dim = 4 + case % 31;
+            let (kp, ki, kx, perm, np) = random_kkt(&mut rnd, dim, 0.25);
+            let rule = RULES[case % 4];
+            let mut s = build(&kp, &ki, rule);
+            let (mut sx, mut sd) = (vec![0.0; s.shape.nnz_l], vec![0.0; dim]);
+            {
+                let (sn, mut scr) = Sn::split(&mut s.w, &s.shape);
+                let mut wf = vec![0.0; 4 * dim];
+                factor(
+                    &sn, &mut scr, &kx, &mut sx, &mut sd, &perm, np, 1e-13, 2e-7, &mut wf,
+                )
+                .unwrap();
+            }
+            let sn = Sn::view(&s.w, &s.shape);
+            let b0: Vec<f64> = (0..dim).map(|_| rnd() - 0.5).collect();
+            let b1: Vec<f64> = (0..dim).map(|_| 1e3 * (rnd() - 0.5)).collect();
+            let (mut x0, mut x1, mut x2) = (vec![0.0; dim], vec![0.0; dim], vec![0.0; 2 * dim]);
+            solve_perm(&sn, &sx, &sd, &perm, &b0, &mut x0);
+            solve_perm(&sn, &sx, &sd, &perm, &b1, &mut x1);
+            solve_perm2(&sn, &sx, &sd, &perm, &b0, &b1, &mut x2);
+            for k in 0..dim {
+                assert_eq!(x2[2 * k].to_bits(), x0[k].to_bits(), "case {case}");
+                assert_eq!(x2[2 * k + 1].to_bits(), x1[k].to_bits(), "case {case}");
+            }
+            // K x = P b.
+            for (x, b) in [(&x0, &b0), (&x1, &b1)] {
+                let mut kx_ = vec![0.0; dim];
+                ldl::sym_mul(dim, &kp, &ki, &kx, x, &mut kx_);
+                let nb = b.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                for k in 0..dim {
+                    assert!(
+                        (kx_[k] - b[perm[k] as usize]).abs() <= 1e-11 * (1.0 + nb),
+                        "case {case}"
+                    );
+                }
+            }
+            let (mut y0, mut y1) = (x0.clone(), x1.clone());
+            solve(&sn, &sx, &sd, &mut y0);
+            solve(&sn, &sx, &sd, &mut y1);
+            solve2(&sn, &sx, &sd, &mut x2);
+            for k in 0..dim {
+                assert_eq!(x2[2 * k].to_bits(), y0[k].to_bits(), "case {case}");
+                assert_eq!(x2[2 * k + 1].to_bits(), y1[k].to_bits(), "case {case}");
+            }
+        }
+    }
+
+    /// The postorder is a permutation in which every node follows its descendants and each
+    /// subtree is a run of consecutive positions.
+    #[test]
+    fn postorder_keeps_subtrees_contiguous() {
+        let mut rnd = uniform(0x7c3d_a5e1_1b2f_4089);
+        for case in 0..30 {
+            let dim = 1 + case * 3;
+            // A random forest: parent of j is some node > j, or none.
+            let parent: Vec<u32> = (0..dim)
+                .map(|j| {
+                    if j + 1 == dim || rnd() < 0.15 {
+                        NONE
+                    } else {
+                        (j + 1 + (rnd() * (dim - j - 1) as f64) as usize % (dim - j - 1)) as u32
+                    }
+                })
+                .collect();
+            let (mut h, mut nx, mut st, mut post) =
+                (vec![0; dim], vec![0; dim], vec![0; dim], vec![NONE; dim]);
+            postorder(dim, &parent, &mut h, &mut nx, &mut st, &mut post);
+            let mut pos = vec![NONE; dim];
+            for (k, &v) in post.iter().enumerate() {
+                assert_eq!(pos[v as usize], NONE, "case {case}: not a permutation");
+                pos[v as usize] = k as u32;
+            }
+            // Subtree sizes; a node's subtree occupies the positions just before it.
+            let mut size = vec![1usize; dim];
+            for j in 0..dim {
+                if parent[j] != NONE {
+                    let p = parent[j] as usize;
+                    size[p] += size[j];
+                }
+            }
+            for j in 0..dim {
+                let mut a = j;
+                while parent[a] != NONE {
+                    let p = parent[a] as usize;
+                    assert!(pos[j] < pos[p], "case {case}");
+                    assert!(
+                        pos[j] as usize + size[p] > pos[p] as usize,
+                        "case {case}: subtree split"
+                    );
+                    a = p;
+                }
+            }
+        }
+    }
+}
