@@ -22,8 +22,9 @@ use fsw::solver::{
 };
 use serde::Serialize;
 
-/// Doubles in the embedded solver's workspace used by the command (1 MiB).
-pub const F_CAP: usize = 1 << 17;
+/// Doubles in the embedded solver's workspace used by the command (2 MiB; the supernodal
+/// factor of the K = 50 guidance SOCPs needs more than 1 MiB).
+pub const F_CAP: usize = 1 << 18;
 /// Integers in the embedded solver's workspace used by the command (1 MiB).
 pub const I_CAP: usize = 1 << 18;
 /// The embedded solver as sized for the command line.
@@ -82,6 +83,11 @@ pub struct SocpArgs {
     /// Output file for `--write-pd`.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
+    /// `--bench` of the guidance SOCPs with the embedded solver's supernodal factor forced
+    /// (`fsw::solver::ipm::Amalgamation::min_mean_width = 0`; by default these SOCPs use the
+    /// scalar factor).
+    #[arg(long)]
+    pub supernodal: bool,
 }
 
 /// One backend's result in the report.
@@ -600,7 +606,16 @@ fn bench_guidance(args: &SocpArgs) -> Result<()> {
     let reps = args.reps.max(1);
     for &k in &args.nodes {
         let call = guidance::nominal_call(k)?;
+        let rule = fsw::solver::ipm::Amalgamation {
+            min_mean_width: if args.supernodal {
+                0.0
+            } else {
+                fsw::solver::ipm::Amalgamation::DEFAULT.min_mean_width
+            },
+            ..fsw::solver::ipm::Amalgamation::DEFAULT
+        };
         let mut solver = Box::new(Embedded::new());
+        solver.set_amalgamation(rule);
         let nsocp = call.problems.len();
         let mut row = GuidanceBenchRow {
             nodes: k,
@@ -686,6 +701,7 @@ fn bench_guidance(args: &SocpArgs) -> Result<()> {
         let (mut best_e, mut best_c) = (f64::INFINITY, f64::INFINITY);
         for _ in 0..reps.clamp(1, 5) {
             *solver = Embedded::new();
+            solver.set_amalgamation(rule);
             let t0 = Instant::now();
             for p in &call.problems {
                 let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);

@@ -775,11 +775,137 @@ pub(crate) fn factor(
     Some(nreg)
 }
 
+/// Supernodes up to this width take the register kernels of the solves ([`forward_k`],
+/// [`backward_k`] and their two-column forms): the `k` solved entries stay in registers.
+const SMALL: usize = 4;
+
+/// [`forward`] of one supernode of width `K` with its entries in registers; each sum runs
+/// over `t` ascending from 0.
+#[inline(always)]
+fn forward_k<const K: usize>(ps: &[f64], rows: &[u32], f: usize, x: &mut [f64]) {
+    let mut xs = [0.0f64; K];
+    xs.copy_from_slice(&x[f..f + K]);
+    for i in 1..K {
+        let ro = i * (i + 1) / 2;
+        let mut a = 0.0f64;
+        for t in 0..i {
+            a += ps[ro + t] * xs[t];
+        }
+        xs[i] -= a;
+    }
+    x[f..f + K].copy_from_slice(&xs);
+    let off = &ps[K * (K + 1) / 2..];
+    for (row, &g) in off.chunks_exact(K).zip(&rows[K..]) {
+        let mut a = 0.0f64;
+        for t in 0..K {
+            a += row[t] * xs[t];
+        }
+        x[g as usize] -= a;
+    }
+}
+
+/// [`forward_k`] for two interleaved columns (per column the same operations).
+#[inline(always)]
+fn forward2_k<const K: usize>(ps: &[f64], rows: &[u32], f: usize, x: &mut [f64]) {
+    let mut xs = [[0.0f64; 2]; K];
+    for (v, p) in xs.iter_mut().zip(x[2 * f..2 * (f + K)].chunks_exact(2)) {
+        *v = [p[0], p[1]];
+    }
+    for i in 1..K {
+        let ro = i * (i + 1) / 2;
+        let mut a = [0.0f64; 2];
+        for t in 0..i {
+            a[0] += ps[ro + t] * xs[t][0];
+            a[1] += ps[ro + t] * xs[t][1];
+        }
+        xs[i][0] -= a[0];
+        xs[i][1] -= a[1];
+    }
+    for (v, p) in xs.iter().zip(x[2 * f..2 * (f + K)].chunks_exact_mut(2)) {
+        p[0] = v[0];
+        p[1] = v[1];
+    }
+    let off = &ps[K * (K + 1) / 2..];
+    for (row, &g) in off.chunks_exact(K).zip(&rows[K..]) {
+        let mut a = [0.0f64; 2];
+        for t in 0..K {
+            a[0] += row[t] * xs[t][0];
+            a[1] += row[t] * xs[t][1];
+        }
+        let g = 2 * g as usize;
+        let xg = &mut x[g..g + 2];
+        xg[0] -= a[0];
+        xg[1] -= a[1];
+    }
+}
+
+/// [`backward`] of one supernode of width `K` (after the `D⁻¹` scaling) with its entries in
+/// registers: the same operations in the same order as the general loop.
+#[inline(always)]
+fn backward_k<const K: usize>(ps: &[f64], rows: &[u32], f: usize, x: &mut [f64]) {
+    let mut xs = [0.0f64; K];
+    xs.copy_from_slice(&x[f..f + K]);
+    let off = &ps[K * (K + 1) / 2..];
+    for (row, &g) in off.chunks_exact(K).zip(&rows[K..]) {
+        let xi = x[g as usize];
+        for t in 0..K {
+            xs[t] -= row[t] * xi;
+        }
+    }
+    for i in (1..K).rev() {
+        let ro = i * (i + 1) / 2;
+        let xi = xs[i];
+        for t in 0..i {
+            xs[t] -= ps[ro + t] * xi;
+        }
+    }
+    x[f..f + K].copy_from_slice(&xs);
+}
+
+/// [`backward_k`] for two interleaved columns.
+#[inline(always)]
+fn backward2_k<const K: usize>(ps: &[f64], rows: &[u32], f: usize, x: &mut [f64]) {
+    let mut xs = [[0.0f64; 2]; K];
+    for (v, p) in xs.iter_mut().zip(x[2 * f..2 * (f + K)].chunks_exact(2)) {
+        *v = [p[0], p[1]];
+    }
+    let off = &ps[K * (K + 1) / 2..];
+    for (row, &g) in off.chunks_exact(K).zip(&rows[K..]) {
+        let g = 2 * g as usize;
+        let xi = [x[g], x[g + 1]];
+        for t in 0..K {
+            xs[t][0] -= row[t] * xi[0];
+            xs[t][1] -= row[t] * xi[1];
+        }
+    }
+    for i in (1..K).rev() {
+        let ro = i * (i + 1) / 2;
+        let xi = xs[i];
+        for t in 0..i {
+            xs[t][0] -= ps[ro + t] * xi[0];
+            xs[t][1] -= ps[ro + t] * xi[1];
+        }
+    }
+    for (v, p) in xs.iter().zip(x[2 * f..2 * (f + K)].chunks_exact_mut(2)) {
+        p[0] = v[0];
+        p[1] = v[1];
+    }
+}
+
 /// `x ← L⁻¹ x` (unit lower, permuted order).
 fn forward(sn: &Sn<'_>, lx: &[f64], x: &mut [f64]) {
     for s in 0..sn.ns {
         let (f, k, rows, a, b) = sn.node(s);
         let ps = &lx[a..b];
+        if k <= SMALL {
+            match k {
+                1 => forward_k::<1>(ps, rows, f, x),
+                2 => forward_k::<2>(ps, rows, f, x),
+                3 => forward_k::<3>(ps, rows, f, x),
+                _ => forward_k::<4>(ps, rows, f, x),
+            }
+            continue;
+        }
         for i in 1..k {
             let ro = roff(i, k);
             let v = dot(&ps[ro..ro + i], &x[f..f + i]);
@@ -802,6 +928,15 @@ fn backward(sn: &Sn<'_>, lx: &[f64], dinv: &[f64], x: &mut [f64]) {
     for s in (0..sn.ns).rev() {
         let (f, k, rows, a, b) = sn.node(s);
         let ps = &lx[a..b];
+        if k <= SMALL {
+            match k {
+                1 => backward_k::<1>(ps, rows, f, x),
+                2 => backward_k::<2>(ps, rows, f, x),
+                3 => backward_k::<3>(ps, rows, f, x),
+                _ => backward_k::<4>(ps, rows, f, x),
+            }
+            continue;
+        }
         for (i, &g) in rows.iter().enumerate().skip(k) {
             let xi = x[g as usize];
             let ro = roff(i, k);
@@ -846,6 +981,15 @@ fn forward2(sn: &Sn<'_>, lx: &[f64], x: &mut [f64]) {
     for s in 0..sn.ns {
         let (f, k, rows, a, b) = sn.node(s);
         let ps = &lx[a..b];
+        if k <= SMALL {
+            match k {
+                1 => forward2_k::<1>(ps, rows, f, x),
+                2 => forward2_k::<2>(ps, rows, f, x),
+                3 => forward2_k::<3>(ps, rows, f, x),
+                _ => forward2_k::<4>(ps, rows, f, x),
+            }
+            continue;
+        }
         for i in 1..k {
             let ro = roff(i, k);
             let v = dot2(&ps[ro..ro + i], &x[2 * f..2 * (f + i)]);
@@ -874,6 +1018,15 @@ fn backward2(sn: &Sn<'_>, lx: &[f64], dinv: &[f64], x: &mut [f64]) {
     for s in (0..sn.ns).rev() {
         let (f, k, rows, a, b) = sn.node(s);
         let ps = &lx[a..b];
+        if k <= SMALL {
+            match k {
+                1 => backward2_k::<1>(ps, rows, f, x),
+                2 => backward2_k::<2>(ps, rows, f, x),
+                3 => backward2_k::<3>(ps, rows, f, x),
+                _ => backward2_k::<4>(ps, rows, f, x),
+            }
+            continue;
+        }
         for (i, &g) in rows.iter().enumerate().skip(k) {
             let g = 2 * g as usize;
             let xg = [x[g], x[g + 1]];
