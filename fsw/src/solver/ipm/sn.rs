@@ -641,6 +641,65 @@ fn update_row(li: &[f64], wb: &[f64], kd: usize, cols: &[u32], f: usize, dst: &m
     }
 }
 
+/// The update loop of [`factor`] for a descendant of width `K` (rows `c0..` of `pd`,
+/// columns `c0..c1`, `W` in `wb`): per entry the same sum as [`update_row`].
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn update_k<const K: usize>(
+    pd: &[f64],
+    wb: &[f64],
+    rows_d: &[u32],
+    (c0, c1): (usize, usize),
+    map: &[u32],
+    k: usize,
+    f: usize,
+    ps: &mut [f64],
+) {
+    let off = &pd[K * (K + 1) / 2..];
+    let nc = c1 - c0;
+    let cols = &rows_d[c0..c1];
+    for i in c0..rows_d.len() {
+        let li = &off[(i - K) * K..(i - K + 1) * K];
+        let mut l = [0.0f64; K];
+        l.copy_from_slice(li);
+        let ri = map[rows_d[i] as usize] as usize;
+        let dst = &mut ps[roff(ri, k)..];
+        let cend = nc.min(i + 1 - c0);
+        for (w, &c) in wb.chunks_exact(K).zip(&cols[..cend]) {
+            let mut a = 0.0f64;
+            for t in 0..K {
+                a += l[t] * w[t];
+            }
+            dst[c as usize - f] -= a;
+        }
+    }
+}
+
+/// The off-diagonal rows of a factored diagonal block `dg` (packed, pivots on its diagonal)
+/// of width `K`: `L[i, j] = (A[i, j] − Σ_{t<j} L[i, t] d_t L[j, t]) / d_j`, row by row with
+/// the block in registers (each sum over `t` ascending from 0, as the general loop's).
+#[inline(always)]
+fn off_rows_k<const K: usize>(dg: &[f64], off: &mut [f64]) {
+    let mut w = [[0.0f64; K]; K];
+    let mut di = [0.0f64; K];
+    for j in 0..K {
+        let rj = j * (j + 1) / 2;
+        for t in 0..j {
+            w[j][t] = dg[rj + t] * dg[t * (t + 1) / 2 + t];
+        }
+        di[j] = 1.0 / dg[rj + j];
+    }
+    for row in off.chunks_exact_mut(K) {
+        for j in 0..K {
+            let mut a = 0.0f64;
+            for t in 0..j {
+                a += row[t] * w[j][t];
+            }
+            row[j] = (row[j] - a) * di[j];
+        }
+    }
+}
+
 /// Numeric factorisation `K = L D Lᵀ` into the panels `lx` (`dinv = D⁻¹`).
 ///
 /// Column `k` is primal (sign +1) when `perm[k] < n`, else dual (sign −1); a pivot with
@@ -706,6 +765,17 @@ pub(crate) fn factor(
                     }
                 }
                 let wb = &w[..(c1 - c0) * kd];
+                if kd <= SMALL {
+                    let (m, c) = (&*scr.map, (c0, c1));
+                    match kd {
+                        1 => update_k::<1>(pd, wb, rows_d, c, m, k, f, ps),
+                        2 => update_k::<2>(pd, wb, rows_d, c, m, k, f, ps),
+                        3 => update_k::<3>(pd, wb, rows_d, c, m, k, f, ps),
+                        _ => update_k::<4>(pd, wb, rows_d, c, m, k, f, ps),
+                    }
+                    c0 = c1;
+                    continue;
+                }
                 for i in c0..rd {
                     let ro_d = roff(i, kd);
                     let li = &pd[ro_d..ro_d + kd];
@@ -723,7 +793,10 @@ pub(crate) fn factor(
             }
             d = dn;
         }
-        // Dense left-looking LDLᵀ of the panel.
+        // Dense left-looking LDLᵀ of the panel (of the diagonal block only when the
+        // supernode is narrow: its off-diagonal rows then take the register kernel below).
+        let r_all = r;
+        let r = if k <= SMALL { k } else { r };
         for j in 0..k {
             let rj = roff(j, k);
             for t in 0..j {
@@ -765,6 +838,16 @@ pub(crate) fn factor(
                 ps[roff(i, k) + j] *= di;
             }
         }
+        if k <= SMALL && r_all > k {
+            let (dg, off) = ps.split_at_mut(k * (k + 1) / 2);
+            match k {
+                1 => off_rows_k::<1>(dg, off),
+                2 => off_rows_k::<2>(dg, off),
+                3 => off_rows_k::<3>(dg, off),
+                _ => off_rows_k::<4>(dg, off),
+            }
+        }
+        let r = r_all;
         if r > k {
             scr.lpos[s] = k as u32;
             let t = sn.of[rows_s[k] as usize] as usize;
