@@ -4,9 +4,9 @@
 //! `cargo run --release -p tools --example ipm_profile -- DIR/guidance_k50_00.cbf 200`
 //! The last line is a hash of the solution's bits (to check that a change is bit-identical).
 //! It also prints the supernode statistics of the factor: count, widths (histogram), rows.
-//! `AMALG=postorder,merge_width,zero_fraction[,min_mean_width]` (e.g. `AMALG=1,16,0.3`,
+//! `AMALG=postorder,merge_width,zero_fraction[,min_flop_width]` (e.g. `AMALG=1,16,0.3`,
 //! `AMALG=0,0,0`) sets the supernode partition rule instead of the default; without the
-//! fourth value the supernodal factor is forced (`min_mean_width` 0; `inf` forces the scalar
+//! fourth value the supernodal factor is forced (`min_flop_width` 0; `inf` forces the scalar
 //! one).
 #![allow(clippy::unwrap_used)]
 use fsw::solver::ipm::Amalgamation;
@@ -31,7 +31,7 @@ fn main() {
             postorder: f[0] != 0.0,
             merge_width: f[1] as usize,
             zero_fraction: f[2],
-            min_mean_width: f.get(3).copied().unwrap_or(0.0),
+            min_flop_width: f.get(3).copied().unwrap_or(0.0),
         });
     }
     let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);

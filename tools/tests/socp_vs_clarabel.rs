@@ -250,7 +250,7 @@ fn powered_descent_family_matches_clarabel() {
 fn supernodal_factor_solves_the_random_and_powered_descent_problems() {
     use fsw::solver::ipm::Amalgamation;
     let forced = Amalgamation {
-        min_mean_width: 0.0,
+        min_flop_width: 0.0,
         ..Amalgamation::DEFAULT
     };
     let mut sn = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 17 }>::new());

@@ -84,7 +84,7 @@ pub struct SocpArgs {
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// `--bench` of the guidance SOCPs with the embedded solver's supernodal factor forced
-    /// (`fsw::solver::ipm::Amalgamation::min_mean_width = 0`; by default these SOCPs use the
+    /// (`fsw::solver::ipm::Amalgamation::min_flop_width = 0`; by default these SOCPs use the
     /// scalar factor).
     #[arg(long)]
     pub supernodal: bool,
@@ -607,10 +607,10 @@ fn bench_guidance(args: &SocpArgs) -> Result<()> {
     for &k in &args.nodes {
         let call = guidance::nominal_call(k)?;
         let rule = fsw::solver::ipm::Amalgamation {
-            min_mean_width: if args.supernodal {
+            min_flop_width: if args.supernodal {
                 0.0
             } else {
-                fsw::solver::ipm::Amalgamation::DEFAULT.min_mean_width
+                fsw::solver::ipm::Amalgamation::DEFAULT.min_flop_width
             },
             ..fsw::solver::ipm::Amalgamation::DEFAULT
         };

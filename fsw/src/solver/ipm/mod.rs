@@ -407,12 +407,15 @@ pub struct Requirement {
     pub factor_flops: usize,
     /// Longest row of `L` (structural).
     pub max_row_l: usize,
-    /// Whether the supernodal factor is in use (see [`Amalgamation::min_mean_width`]).
+    /// Whether the supernodal factor is in use (see [`Amalgamation::min_flop_width`]).
     pub supernodal: bool,
     /// Supernodes of the supernodal partition (computed whether or not it is used).
     pub supernodes: usize,
     /// Widest supernode (columns).
     pub max_supernode: usize,
+    /// Flop-weighted mean supernode width, rounded down (the quantity
+    /// [`Amalgamation::min_flop_width`] is compared with).
+    pub sn_flop_width: usize,
     /// Stored entries of the supernodal panels (explicit zeros included), used or not.
     pub sn_nnz_l: usize,
     /// Multiply-adds of one supernodal factorisation, used or not.
@@ -498,6 +501,7 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
                 supernodal: false,
                 supernodes: 0,
                 max_supernode: 0,
+                sn_flop_width: 0,
                 sn_nnz_l: 0,
                 sn_flops: 0,
             },
@@ -599,6 +603,7 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
             supernodal: sy.supernodal,
             supernodes: sy.shape.ns,
             max_supernode: sy.stats.max_width,
+            sn_flop_width: sy.stats.flop_width as usize,
             sn_nnz_l: sy.shape.nnz_l,
             sn_flops: sy.stats.flops,
         };
@@ -957,7 +962,7 @@ fn build_symbolic(
     let awork = &mut rest2[..5 * dim + 1];
     let peak = dim + 1 + lay.nnz_k + md_used.max(lay.nnz_k + 8 * dim + 1);
     permute_pattern(dim, ocol, orow, iw.perm, iperm, next, iw.kp, iw.ki, qmap);
-    let try_sn = relax.min_mean_width.is_finite();
+    let try_sn = relax.min_flop_width.is_finite();
     let mut supernodal = false;
     let mut analysed = (sn::Shape::default(), sn::Stats::default());
     if try_sn {
@@ -981,7 +986,7 @@ fn build_symbolic(
         }
         analysed =
             sn::analyse(dim, iw.kp, iw.ki, awork, relax).map_err(|_| ProblemError::Backend)?;
-        supernodal = dim as f64 >= relax.min_mean_width * analysed.0.ns as f64;
+        supernodal = analysed.1.flop_width >= relax.min_flop_width;
         if !supernodal && relax.postorder {
             iw.perm.copy_from_slice(mdperm);
             permute_pattern(dim, ocol, orow, iw.perm, iperm, next, iw.kp, iw.ki, qmap);

@@ -53,22 +53,24 @@ pub struct Amalgamation {
     /// Merge also when the merged block's explicit zeros are at most this fraction of its
     /// stored entries (0.0: never by this rule).
     pub zero_fraction: f64,
-    /// The supernodal factor is used when the mean supernode width (columns per supernode,
-    /// after amalgamation) is at least this; otherwise the scalar row-by-row factor
-    /// (`ipm/ldl.rs`) is used, on the minimum-degree order without the postorder. 0.0
-    /// forces the supernodal factor, `f64::INFINITY` the scalar one.
-    pub min_mean_width: f64,
+    /// The supernodal factor is used when the flop-weighted mean supernode width (each
+    /// supernode's width weighted by the multiply-adds of its updates and of its panel
+    /// factorisation, after amalgamation) is at least this; otherwise the scalar row-by-row
+    /// factor (`ipm/ldl.rs`) is used, on the minimum-degree order without the postorder.
+    /// 0.0 forces the supernodal factor, `f64::INFINITY` the scalar one.
+    pub min_flop_width: f64,
 }
 
 impl Amalgamation {
-    /// The flight default (measured in docs/solver.md: on the guidance SOCPs the mean width
-    /// is about 4 and the supernodal factor is slower than the scalar one, so they use the
-    /// scalar factor).
+    /// The flight default (measured in docs/solver.md). The guidance SOCPs have a
+    /// flop-weighted width of about 7 and the supernodal factor is no faster there (and
+    /// needs more memory), so they keep the scalar factor; problems with dense blocks (widths
+    /// of 60 and more) are 20–40 % faster with it.
     pub const DEFAULT: Self = Self {
         postorder: true,
-        merge_width: 16,
-        zero_fraction: 0.3,
-        min_mean_width: 8.0,
+        merge_width: 4,
+        zero_fraction: 0.1,
+        min_flop_width: 16.0,
     };
 }
 
@@ -107,7 +109,7 @@ impl Shape {
 }
 
 /// Statistics of a supernodal symbolic factor (setup only).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(crate) struct Stats {
     /// Structural nonzeros of `L` (strictly lower part, without explicit zeros).
     pub nnz_exact: usize,
@@ -118,6 +120,8 @@ pub(crate) struct Stats {
     pub max_row: usize,
     /// Widest supernode (columns).
     pub max_width: usize,
+    /// Flop-weighted mean supernode width (see [`Amalgamation::min_flop_width`]).
+    pub flop_width: f64,
     /// Peak `u32` use of the scratch given to [`symbolic`].
     pub peak: usize,
 }
@@ -403,6 +407,7 @@ fn partition(dim: usize, parent: &[u32], cc: &[u32], gs: &mut [u32], relax: Amal
 /// Sizes of the partition `gs` (see [`partition`]).
 fn sizes(dim: usize, nnz_k: usize, ns: usize, cc: &[u32], gs: &[u32]) -> (Shape, Stats) {
     let (mut nrows, mut nstored, mut max_width, mut flops) = (0usize, 0usize, 0usize, 0usize);
+    let mut wsum = 0.0f64;
     for s in 0..ns {
         let (f, l) = (gs[s] as usize, gs[s + 1] as usize);
         let k = l - f;
@@ -411,10 +416,12 @@ fn sizes(dim: usize, nnz_k: usize, ns: usize, cc: &[u32], gs: &[u32]) -> (Shape,
         nstored += panel_len(k, r);
         max_width = max_width.max(k);
         let m = r - k;
-        flops += k * m * (m + 1) / 2;
+        let mut fs = k * m * (m + 1) / 2;
         for j in 0..k {
-            flops += j * (r - j);
+            fs += j * (r - j);
         }
+        flops += fs;
+        wsum += (fs * k) as f64;
     }
     (
         Shape {
@@ -429,6 +436,7 @@ fn sizes(dim: usize, nnz_k: usize, ns: usize, cc: &[u32], gs: &[u32]) -> (Shape,
             flops,
             max_row: 0,
             max_width,
+            flop_width: if flops > 0 { wsum / flops as f64 } else { 0.0 },
             peak: 0,
         },
     )
@@ -1236,25 +1244,25 @@ mod tests {
             postorder: false,
             merge_width: 0,
             zero_fraction: 0.0,
-            min_mean_width: 0.0,
+            min_flop_width: 0.0,
         },
         Amalgamation {
             postorder: false,
             merge_width: 4,
             zero_fraction: 0.1,
-            min_mean_width: 0.0,
+            min_flop_width: 0.0,
         },
         Amalgamation {
             postorder: false,
             merge_width: 16,
             zero_fraction: 0.3,
-            min_mean_width: 0.0,
+            min_flop_width: 0.0,
         },
         Amalgamation {
             postorder: false,
             merge_width: 1000,
             zero_fraction: 1.0,
-            min_mean_width: 0.0,
+            min_flop_width: 0.0,
         },
     ];
 
