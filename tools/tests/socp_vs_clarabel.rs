@@ -308,3 +308,46 @@ fn supernodal_factor_solves_the_random_and_powered_descent_problems() {
         widths.0, widths.1
     );
 }
+
+/// SOCPs with dense blocks: the default rule picks the supernodal factor by itself, and the
+/// result matches Clarabel and the scalar factor.
+#[test]
+fn dense_block_socps_take_the_supernodal_factor_and_match_clarabel() {
+    use fsw::solver::ipm::Amalgamation;
+    let mut e = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 17 }>::new());
+    let mut sc = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 17 }>::new());
+    sc.set_amalgamation(Amalgamation {
+        min_flop_width: f64::INFINITY,
+        ..Amalgamation::DEFAULT
+    });
+    for (seed, n, cones, q) in [
+        (1u64, 60usize, 8usize, 20usize),
+        (2, 40, 4, 30),
+        (3, 80, 6, 12),
+    ] {
+        let p = problems::dense_socp(seed, n, cones, q);
+        let tag = format!("seed {seed}, n = {n}, {cones} × SOC({q})");
+        let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
+        let i = e.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
+        let req = e.requirement();
+        assert!(req.supernodal, "{tag}: {req:?}");
+        assert!(
+            req.sn_flop_width >= 16 && req.max_supernode >= n / 2,
+            "{tag}: {req:?}"
+        );
+        let r = sc.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
+        assert!(!sc.requirement().supernodal);
+        let c = clarabel(&p);
+        assert_eq!(i.status, SolveStatus::Solved, "{tag}");
+        assert_eq!(r.status, SolveStatus::Solved, "{tag}");
+        assert_eq!(c.status, SolveStatus::Solved, "{tag}");
+        assert!(
+            rel(i.objective, c.objective) < 1e-6,
+            "{tag}: {} vs {}",
+            i.objective,
+            c.objective
+        );
+        assert!(rel(i.objective, r.objective) < 1e-6, "{tag}");
+        assert!(i.primal_residual < 1e-7, "{tag}");
+    }
+}

@@ -9,6 +9,8 @@
 //!   a discretised trajectory (K nodes, 7 states, 4 controls, FOH dynamics as banded dense
 //!   blocks, L1 virtual control, SOC(4) thrust cones, SOC(3) glide-slope cones, thrust
 //!   bounds and a tilt limit), used for the Clarabel-versus-embedded timing.
+//! - [`dense_socp`]: second-order cones coupling every variable through dense blocks (wide
+//!   supernodes), for the embedded solver's supernodal factor.
 
 // Index loops follow the block structure of the matrices being written.
 #![allow(clippy::needless_range_loop)]
@@ -432,4 +434,49 @@ fn powered_descent_impl(k: usize, seed: u64, virtual_control: bool) -> OwnedProb
         }
     }
     OwnedProblem::from_triplets(n, row, trip, c, b, cones)
+}
+
+/// A seeded SOCP with dense blocks: `min Σ t_c + cᵀx` over `x ∈ [−1, 1]ⁿ` and
+/// `‖A_c x − b_c‖ ≤ t_c` for `cones` second-order cones of dimension `q` whose `A_c` are
+/// 60 % dense. Every cone couples all of `x`, so the KKT factor has wide dense supernodes
+/// (the case the supernodal factor is for; the guidance SOCPs are not like this). Bounded
+/// and feasible (`x = 0`, `t_c = ‖b_c‖`).
+pub fn dense_socp(seed: u64, n: usize, cones: usize, q: usize) -> OwnedProblem {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xde75e);
+    let nv = n + cones;
+    let (mut trip, mut b, mut cl) = (Vec::new(), Vec::new(), Vec::new());
+    let mut r = 0usize;
+    for c in 0..cones {
+        cl.push(Cone::SecondOrder(q));
+        // s = b − A x: the first row is t_c, the others b_c − A_c x.
+        trip.push((r, n + c, -1.0));
+        b.push(0.0);
+        r += 1;
+        for _ in 1..q {
+            for j in 0..n {
+                if rng.random::<f64>() < 0.6 {
+                    trip.push((r, j, rng.random_range(-1.0..1.0)));
+                }
+            }
+            b.push(rng.random_range(-1.0..1.0));
+            r += 1;
+        }
+    }
+    cl.push(Cone::Nonnegative(2 * n));
+    for j in 0..n {
+        trip.push((r, j, 1.0));
+        trip.push((r + 1, j, -1.0));
+        b.extend([1.0, 1.0]);
+        r += 2;
+    }
+    let c: Vec<f64> = (0..nv)
+        .map(|j| {
+            if j < n {
+                rng.random_range(-0.5..0.5)
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    OwnedProblem::from_triplets(nv, r, trip, c, b, cl)
 }
