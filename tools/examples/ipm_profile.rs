@@ -7,7 +7,8 @@
 //! `AMALG=postorder,merge_width,zero_fraction[,min_flop_width]` (e.g. `AMALG=1,16,0.3`,
 //! `AMALG=0,0,0`) sets the supernode partition rule instead of the default; without the
 //! fourth value the supernodal factor is forced (`min_flop_width` 0; `inf` forces the scalar
-//! one).
+//! one). `DENSE=seed,n,cones,q` profiles `tools::socp::problems::dense_socp` instead, and
+//! `CLARABEL=1` also times the Clarabel adapter (setup + solve) on the same problem.
 #![allow(clippy::unwrap_used)]
 use fsw::solver::ipm::Amalgamation;
 use fsw::solver::{ConicSolver, IpmSolver};
@@ -22,7 +23,13 @@ fn main() {
     );
     let p = match std::env::args().nth(1).filter(|s| s.ends_with(".cbf")) {
         Some(f) => tools::socp::cbf::parse(&std::fs::read_to_string(f).unwrap()).unwrap(),
-        None => tools::socp::problems::powered_descent_lean(k, 1),
+        None => match std::env::var("DENSE") {
+            Ok(v) => {
+                let d: Vec<usize> = v.split(',').map(|t| t.trim().parse().unwrap()).collect();
+                tools::socp::problems::dense_socp(d[0] as u64, d[1], d[2], d[3])
+            }
+            Err(_) => tools::socp::problems::powered_descent_lean(k, 1),
+        },
     };
     let mut e = Box::new(IpmSolver::<{ 1 << 18 }, { 1 << 18 }>::new());
     if let Ok(v) = std::env::var("AMALG") {
@@ -48,6 +55,19 @@ fn main() {
         "{:.3} ms per solve ({cpu_ms:.3} ms on the CPU), {it} iterations",
         t0.elapsed().as_secs_f64() * 1e3 / reps as f64
     );
+    if std::env::var("CLARABEL").is_ok() {
+        use fsw::solver::{ClarabelSolver, SolverSettings};
+        let c0 = cpu_ns();
+        let mut it = 0;
+        for _ in 0..reps {
+            let mut c = ClarabelSolver::new(SolverSettings::default());
+            if let Ok(info) = c.solve(&p.view(), &mut x, &mut s, &mut z) {
+                it = info.iterations;
+            }
+        }
+        let ms = (cpu_ns() - c0) as f64 * 1e-6 / reps as f64;
+        println!("Clarabel adapter: {ms:.3} ms on the CPU per solve, {it} iterations");
+    }
     println!("{:?}", e.requirement());
     let w: Vec<usize> = e.supernode_widths().collect();
     let mut hist = std::collections::BTreeMap::new();
