@@ -8,9 +8,12 @@
 //!   yields primal and dual infeasibility certificates when `τ → 0`;
 //! - Nesterov–Todd scaling (`ipm/cones.rs`), Mehrotra predictor–corrector with `σ = (1 − α)³`;
 //! - a quasi-definite KKT matrix `[P + εI, Aᵀ; A, −WᵀW − εI]` factored by a sparse LDLᵀ
-//!   (`ipm/ldl.rs`) with a minimum-degree ordering (`ipm/order.rs`); ordering, elimination tree and the
-//!   pattern of `L` are computed once per sparsity pattern (the first solve, or whenever the
-//!   pattern changes) and reused for every iteration and every later solve;
+//!   with a minimum-degree ordering (`ipm/order.rs`): the scalar row-by-row factor
+//!   (`ipm/ldl.rs`), or the supernodal one (`ipm/sn.rs`, postordered elimination tree,
+//!   relaxed amalgamation, dense panels) when the supernodes are wide enough to pay
+//!   ([`Amalgamation`]); ordering, elimination tree and the structure of `L` are computed
+//!   once per sparsity pattern (the first solve, or whenever the pattern changes) and
+//!   reused for every iteration and every later solve;
 //! - Ruiz equilibration of `P`, `A`, `c`, `b` (Clarabel's, without its cost scaling); the
 //!   stopping quantities are measured in the original problem;
 //! - static regularisation (ε = 1e-8), dynamic regularisation of tiny pivots and one step of
