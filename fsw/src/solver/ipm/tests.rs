@@ -247,7 +247,7 @@ mod never_panics {
         #![proptest_config(ProptestConfig::with_cases(200))]
         /// Arbitrary (possibly invalid, degenerate, infeasible or unbounded) problems: the
         /// solver returns an error or a status, never panics, and never reports a usable
-        /// status with non-finite output.
+        /// status with non-finite output, with either factorisation.
         #[test]
         fn arbitrary_problems(
             n in 1usize..5,
@@ -280,12 +280,18 @@ mod never_panics {
             let c: std::vec::Vec<f64> = (0..n).map(|i| cb[i % 20]).collect();
             let b: std::vec::Vec<f64> = (0..m).map(|i| cb[(i + 7) % 20]).collect();
             let p = ConicProblem { p: None, c: &c, a, b: &b, cones: &cones };
-            let mut solver = Small::new();
-            let (mut x, mut s, mut z) = (std::vec![0.0; n], std::vec![0.0; m], std::vec![0.0; m]);
-            if let Ok(info) = solver.solve(&p, &mut x, &mut s, &mut z) {
-                if info.status.is_usable() {
-                    prop_assert!(x.iter().all(|v| v.is_finite()));
-                    prop_assert!(info.objective.is_finite());
+            // The default rule, then the supernodal factor forced.
+            for forced in [false, true] {
+                let mut solver = Small::new();
+                if forced {
+                    solver.set_amalgamation(Amalgamation { min_flop_width: 0.0, ..Amalgamation::DEFAULT });
+                }
+                let (mut x, mut s, mut z) = (std::vec![0.0; n], std::vec![0.0; m], std::vec![0.0; m]);
+                if let Ok(info) = solver.solve(&p, &mut x, &mut s, &mut z) {
+                    if info.status.is_usable() {
+                        prop_assert!(x.iter().all(|v| v.is_finite()));
+                        prop_assert!(info.objective.is_finite());
+                    }
                 }
             }
         }
@@ -295,7 +301,17 @@ mod never_panics {
 /// Degenerate shapes: no constraints at all (a pure QP, an unbounded LP) and no variables.
 #[test]
 fn degenerate_shapes() {
-    let mut solver = Small::new();
+    degenerate_shapes_with(Small::new());
+    // The same with the supernodal factor forced.
+    let mut sn = Small::new();
+    sn.set_amalgamation(Amalgamation {
+        min_flop_width: 0.0,
+        ..Amalgamation::DEFAULT
+    });
+    degenerate_shapes_with(sn);
+}
+
+fn degenerate_shapes_with(mut solver: Small) {
     let a0 = CscMatrix {
         m: 0,
         n: 1,
