@@ -30,9 +30,9 @@ pub enum SolverChoice {
     Embedded,
 }
 
-/// Workspace of the embedded solver in SIL: doubles. The K = 50 guidance SOCP needs 117 167
-/// (`tools socp --bench`, `requirement()`); this is that plus 10 %. K = 30 needs 69 867.
-pub const EMBEDDED_F: usize = 128_900;
+/// Workspace of the embedded solver in SIL: doubles. The K = 50 guidance SOCP needs 112 996
+/// (`tools socp --bench`, `requirement()`); this is that plus 10 %. K = 30 needs 67 376.
+pub const EMBEDDED_F: usize = 124_300;
 /// Workspace of the embedded solver in SIL: 32-bit integers. K = 50 guidance needs 120 519 at
 /// the setup's peak (75 076 after it); this is that plus 10 %. K = 30 needs 71 852.
 pub const EMBEDDED_I: usize = 132_600;

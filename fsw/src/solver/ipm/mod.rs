@@ -108,7 +108,8 @@ pub const fn workspace_f64_len(
     // (A is scaled on the fly: `nnz_a` stays in the signature for the family's sake.)
     let _ = nnz_a;
     let scaled = 2 * n + 2 * m + nnz_p;
-    nnz_kkt + nnz_l + 7 * dim + 5 * n + 10 * m + ncones + scaled
+    // (`t1` lives in the KKT-solve scratch and `tx` in `dx`: never live at the same time.)
+    nnz_kkt + nnz_l + 7 * dim + 4 * n + 9 * m + ncones + scaled
 }
 
 /// 32-bit integers needed (after setup) by a problem with `nnz_a` entries in `A`, `nnz_p` in
@@ -193,10 +194,8 @@ impl Layout {
             m,           // w
             m,           // lam
             m,           // dsv
-            m,           // t1
             m,           // t2
             n,           // pxi
-            n,           // tx
             self.ncones, // eta
             n,           // dsc
             m,           // esc
@@ -251,7 +250,7 @@ impl Layout {
     }
 }
 
-const F_SEGMENTS: usize = 27;
+const F_SEGMENTS: usize = 25;
 
 /// Mutable views of the float workspace.
 struct FWs<'a> {
@@ -261,7 +260,8 @@ struct FWs<'a> {
     rhs: &'a mut [f64],
     /// KKT-solve scratch (4 dim): the factorisation's zeroed accumulator, the single solve's
     /// solution, residual and candidate, or the two-column solve's interleaved solution and
-    /// residual.
+    /// residual. Nothing in it lives from one use to the next, so between KKT solves its
+    /// first m entries are the cone scratch `t1` (see [`FWs::t1`]).
     kb: &'a mut [f64],
     x: &'a mut [f64],
     s: &'a mut [f64],
@@ -277,10 +277,8 @@ struct FWs<'a> {
     w: &'a mut [f64],
     lam: &'a mut [f64],
     dsv: &'a mut [f64],
-    t1: &'a mut [f64],
     t2: &'a mut [f64],
     pxi: &'a mut [f64],
-    tx: &'a mut [f64],
     eta: &'a mut [f64],
     /// Ruiz column scaling `D` (x = D x̂).
     dsc: &'a mut [f64],
@@ -327,17 +325,22 @@ impl<'a> FWs<'a> {
             w: take(&mut r, l[14]),
             lam: take(&mut r, l[15]),
             dsv: take(&mut r, l[16]),
-            t1: take(&mut r, l[17]),
-            t2: take(&mut r, l[18]),
-            pxi: take(&mut r, l[19]),
-            tx: take(&mut r, l[20]),
-            eta: take(&mut r, l[21]),
-            dsc: take(&mut r, l[22]),
-            esc: take(&mut r, l[23]),
-            sp: take(&mut r, l[24]),
-            sc: take(&mut r, l[25]),
-            sb: take(&mut r, l[26]),
+            t2: take(&mut r, l[17]),
+            pxi: take(&mut r, l[18]),
+            eta: take(&mut r, l[19]),
+            dsc: take(&mut r, l[20]),
+            esc: take(&mut r, l[21]),
+            sp: take(&mut r, l[22]),
+            sc: take(&mut r, l[23]),
+            sb: take(&mut r, l[24]),
         }
+    }
+
+    /// Cone scratch of length m (`λ \ d_s`, `W⁻¹Δs`, `WᵀW z1`), in the KKT-solve scratch:
+    /// it is only used between KKT solves and factorisations, never across one.
+    fn t1(kb: &mut [f64], m: usize) -> &mut [f64] {
+        let m = m.min(kb.len());
+        &mut kb[..m]
     }
 }
 
@@ -1186,7 +1189,8 @@ fn equilibrate(p: &ConicProblem<'_>, lay: &Layout, fw: &mut FWs<'_>, iw: &IWs<'_
     }
     let a = &p.a;
     for _ in 0..EQUIL_ITERS {
-        let (dw, ew) = (&mut *fw.tx, &mut *fw.t1);
+        // Column norms in `dx`, row norms in the KKT scratch (both free before the solve).
+        let (dw, ew) = (&mut *fw.dx, FWs::t1(fw.kb, m));
         dw.fill(0.0);
         ew.fill(0.0);
         if let Some(q) = &p.p {
@@ -1496,10 +1500,11 @@ impl State<'_, '_> {
     /// the convergence information.
     fn residuals(&mut self, fw: &mut FWs<'_>, tau: f64, kappa: f64) -> f64 {
         let pr = self.pr;
-        // Px into tx.
-        fw.tx.fill(0.0);
-        p_mul_add(&pr.p, fw.x, fw.tx);
-        let xpx = dot(fw.x, fw.tx);
+        // Px into tx (`dx`, free until the next Newton step).
+        let tx = &mut *fw.dx;
+        tx.fill(0.0);
+        p_mul_add(&pr.p, fw.x, tx);
+        let xpx = dot(fw.x, tx);
         let dot_qx = dot(pr.c, fw.x);
         let dot_bz = dot(pr.b, fw.z);
         // rx = Px + Aᵀz + cτ, and the infeasibility residual Aᵀz.
@@ -1509,7 +1514,7 @@ impl State<'_, '_> {
         at_mul_add(&pr.a, self.d, self.e, fw.z, fw.rx);
         let atz_norm = norm_inf_div(fw.rx, self.d);
         for i in 0..self.lay.n {
-            fw.rx[i] += fw.tx[i] + pr.c[i] * tau;
+            fw.rx[i] += tx[i] + pr.c[i] * tau;
         }
         // rz = Ax + s − bτ; Ax + s norm for the dual infeasibility test.
         for i in 0..self.lay.m {
@@ -1536,8 +1541,8 @@ impl State<'_, '_> {
         inf.dot_bz = dot_bz * cinv;
         inf.dot_qx = dot_qx * cinv;
         inf.res_primal_inf = atz_norm * cinv / normz.max(1.0);
-        inf.res_dual_inf = (norm_inf_div(fw.tx, d) * cinv / normx.max(1.0))
-            .max(axs_norm / (normx + norms).max(1.0));
+        inf.res_dual_inf =
+            (norm_inf_div(tx, d) * cinv / normx.max(1.0)).max(axs_norm / (normx + norms).max(1.0));
         inf.abs_res_primal = norm_inf_div(fw.rz, e) * tinv;
         inf.abs_res_dual = norm_inf_div(fw.rx, d) * tinv * cinv;
         inf.res_primal = inf.abs_res_primal / (normb + (normx + norms) * tinv).max(1.0);
@@ -1605,9 +1610,10 @@ impl State<'_, '_> {
         let (n, m) = (self.lay.n, self.lay.m);
         // t1 = λ \ d_s ; t2 = W t1.
         for (k, c) in self.cones(iw.cones).enumerate() {
-            cones::inv_circ(&c, fw.lam, fw.dsv, fw.t1);
+            let t1 = FWs::t1(fw.kb, m);
+            cones::inv_circ(&c, fw.lam, fw.dsv, t1);
             let e = fw.eta[k];
-            cones::w_mul(&c, fw.w, e, fw.t1, fw.t2, false);
+            cones::w_mul(&c, fw.w, e, t1, fw.t2, false);
         }
         for i in 0..n {
             fw.rhs[i] = -eta_r * fw.rx[i];
@@ -1647,15 +1653,15 @@ impl State<'_, '_> {
             let mut quad = 0.0;
             for (k, c) in self.cones(iw.cones).enumerate() {
                 let e = fw.eta[k];
-                cones::h_mul(&c, fw.w, e, z1, fw.t1);
+                cones::h_mul(&c, fw.w, e, z1, FWs::t1(fw.kb, m));
             }
-            quad += dot(z1, fw.t1);
+            quad += dot(z1, FWs::t1(fw.kb, m));
             if let Some(p) = &pr.p {
-                // (x1 − ξ) into tx, then its P-norm.
+                // (x1 − ξ) into `dx` (computed only below), then its P-norm.
                 for i in 0..n {
-                    fw.tx[i] = x1[i] - fw.x[i] / tau;
+                    fw.dx[i] = x1[i] - fw.x[i] / tau;
                 }
-                quad += p_quad(p, fw.tx);
+                quad += p_quad(p, fw.dx);
             }
             -(quad + kappa / tau)
         };
@@ -1815,11 +1821,12 @@ impl State<'_, '_> {
             // Combined: d_s = λ∘λ + (W⁻¹Δs_a)∘(WΔz_a)·corr − σμe.
             for (k, c) in self.cones(iw.cones).enumerate() {
                 let e = fw.eta[k];
-                cones::w_mul(&c, fw.w, e, fw.ds, fw.t1, true);
+                let t1 = FWs::t1(fw.kb, m);
+                cones::w_mul(&c, fw.w, e, fw.ds, t1, true);
                 cones::w_mul(&c, fw.w, e, fw.dz, fw.t2, false);
                 // t1 ∘ t2 into ds (ds is free now), then assemble. `dsv` still holds the
                 // affine step's λ∘λ (nothing since has written it).
-                cones::circ(&c, fw.t1, fw.t2, fw.ds);
+                cones::circ(&c, t1, fw.t2, fw.ds);
                 for i in c.rows() {
                     fw.dsv[i] += corr * fw.ds[i];
                 }
