@@ -241,3 +241,113 @@ fn powered_descent_family_matches_clarabel() {
         }
     }
 }
+
+/// The supernodal factor (`fsw::solver::ipm::Amalgamation`; the guidance SOCPs use the scalar
+/// one by the default rule, so it is forced here) on the seeded random problems and the
+/// powered-descent family: the same statuses and objectives as the known optimum and as the
+/// scalar factor.
+#[test]
+fn supernodal_factor_solves_the_random_and_powered_descent_problems() {
+    use fsw::solver::ipm::Amalgamation;
+    let forced = Amalgamation {
+        min_flop_width: 0.0,
+        ..Amalgamation::DEFAULT
+    };
+    let mut sn = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 17 }>::new());
+    let mut sc = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 17 }>::new());
+    let mut faults: Vec<String> = Vec::new();
+    let mut widths = (0usize, 0usize);
+    let mut run = |p: &OwnedProblem, known: Option<f64>, tag: String| {
+        let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
+        sn.set_amalgamation(forced);
+        let e = sn.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
+        assert!(sn.requirement().supernodal, "{tag}");
+        widths.0 += sn.supernode_widths().sum::<usize>();
+        widths.1 += sn.requirement().supernodes;
+        let r = sc.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
+        let want = known.unwrap_or(r.objective);
+        if e.status != SolveStatus::Solved || r.status != SolveStatus::Solved {
+            faults.push(format!("{tag}: {:?} (scalar {:?})", e.status, r.status));
+        } else if rel(e.objective, want) >= 1e-6 || rel(e.objective, r.objective) >= 1e-6 {
+            faults.push(format!(
+                "{tag}: {} vs {want} (scalar {})",
+                e.objective, r.objective
+            ));
+        }
+    };
+    for kind in 0..3u32 {
+        for seed in 0..100u64 {
+            let g = problems::random_kkt(1000 * u64::from(kind) + seed, kind);
+            run(
+                &g.problem,
+                Some(g.objective),
+                format!("kind {kind} seed {seed}"),
+            );
+        }
+    }
+    for k in [10usize, 30] {
+        run(
+            &problems::powered_descent(k, 1),
+            None,
+            format!("PD K = {k}"),
+        );
+        run(
+            &problems::powered_descent_qp(k, 1),
+            None,
+            format!("PD QP K = {k}"),
+        );
+    }
+    assert!(
+        faults.is_empty(),
+        "{} faults:\n{}",
+        faults.len(),
+        faults.join("\n")
+    );
+    println!(
+        "supernodal: {} columns in {} supernodes over the 304 problems",
+        widths.0, widths.1
+    );
+}
+
+/// SOCPs with dense blocks: the default rule picks the supernodal factor by itself, and the
+/// result matches Clarabel and the scalar factor.
+#[test]
+fn dense_block_socps_take_the_supernodal_factor_and_match_clarabel() {
+    use fsw::solver::ipm::Amalgamation;
+    let mut e = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 17 }>::new());
+    let mut sc = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 17 }>::new());
+    sc.set_amalgamation(Amalgamation {
+        min_flop_width: f64::INFINITY,
+        ..Amalgamation::DEFAULT
+    });
+    for (seed, n, cones, q) in [
+        (1u64, 60usize, 8usize, 20usize),
+        (2, 40, 4, 30),
+        (3, 80, 6, 12),
+    ] {
+        let p = problems::dense_socp(seed, n, cones, q);
+        let tag = format!("seed {seed}, n = {n}, {cones} × SOC({q})");
+        let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
+        let i = e.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
+        let req = e.requirement();
+        assert!(req.supernodal, "{tag}: {req:?}");
+        assert!(
+            req.sn_flop_width >= 16 && req.max_supernode >= n / 2,
+            "{tag}: {req:?}"
+        );
+        let r = sc.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
+        assert!(!sc.requirement().supernodal);
+        let c = clarabel(&p);
+        assert_eq!(i.status, SolveStatus::Solved, "{tag}");
+        assert_eq!(r.status, SolveStatus::Solved, "{tag}");
+        assert_eq!(c.status, SolveStatus::Solved, "{tag}");
+        assert!(
+            rel(i.objective, c.objective) < 1e-6,
+            "{tag}: {} vs {}",
+            i.objective,
+            c.objective
+        );
+        assert!(rel(i.objective, r.objective) < 1e-6, "{tag}");
+        assert!(i.primal_residual < 1e-7, "{tag}");
+    }
+}
