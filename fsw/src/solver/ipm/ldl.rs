@@ -419,18 +419,9 @@ pub(crate) fn sym_mul(dim: usize, kp: &[u32], ki: &[u32], kx: &[f64], x: &[f64],
 #[allow(clippy::unwrap_used)]
 mod tests {
     extern crate std;
+    use super::super::testgen::{random_kkt, uniform};
     use super::*;
     use std::{vec, vec::Vec};
-
-    /// Seeded xorshift64 uniform numbers in [0, 1) (the test matrices' generator).
-    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
-        move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
 
     /// Symbolic + numeric factorisation of an upper CSC pattern; returns (lp, li, lx, dinv).
     fn ldl(
@@ -527,26 +518,8 @@ mod tests {
         let mut rnd = uniform(0x9e37_79b9_7f4a_7c15);
         for case in 0..30 {
             let dim = 4 + case % 23;
-            let np = dim / 2;
-            // A seeded permutation (Fisher–Yates), so that primal and dual pivots are mixed.
-            let mut perm: Vec<u32> = (0..dim as u32).collect();
-            for i in (1..dim).rev() {
-                let j = (rnd() * (i + 1) as f64) as usize % (i + 1);
-                perm.swap(i, j);
-            }
-            let (mut kp, mut ki, mut kx) = (vec![0u32], Vec::new(), Vec::new());
-            for j in 0..dim {
-                for i in 0..j {
-                    if rnd() < 0.3 {
-                        ki.push(i as u32);
-                        kx.push(rnd() - 0.5);
-                    }
-                }
-                ki.push(j as u32);
-                let primal = (perm[j] as usize) < np;
-                kx.push(if primal { 3.0 + rnd() } else { -3.0 - rnd() } * dim as f64);
-                kp.push(ki.len() as u32);
-            }
+            // Primal and dual pivots mixed through a seeded permutation.
+            let (kp, ki, kx, perm, np) = random_kkt(&mut rnd, dim, 0.3);
             let (lp, li, lx, dinv) = ldl(&kp, &ki, &kx, &perm, np);
             let b0: Vec<f64> = (0..dim).map(|_| rnd() - 0.5).collect();
             let b1: Vec<f64> = (0..dim).map(|_| 1e3 * (rnd() - 0.5)).collect();

@@ -54,6 +54,8 @@ pub(crate) mod cones;
 pub(crate) mod ldl;
 pub(crate) mod order;
 pub(crate) mod sn;
+#[cfg(test)]
+pub(crate) mod testgen;
 
 pub use sn::Amalgamation;
 

@@ -1175,47 +1175,9 @@ pub(crate) fn solve_perm2(
 #[allow(clippy::unwrap_used)]
 mod tests {
     extern crate std;
+    use super::super::testgen::{random_kkt, uniform};
     use super::*;
     use std::{vec, vec::Vec};
-
-    /// Seeded xorshift64 uniform numbers in [0, 1).
-    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
-        move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
-
-    /// A seeded random quasi-definite upper CSC matrix of dimension `dim` whose pivots are
-    /// mixed primal/dual through a random `perm` (`perm[k] < np`: primal).
-    fn random_kkt(
-        rnd: &mut impl FnMut() -> f64,
-        dim: usize,
-        density: f64,
-    ) -> (Vec<u32>, Vec<u32>, Vec<f64>, Vec<u32>, usize) {
-        let np = dim / 2;
-        let mut perm: Vec<u32> = (0..dim as u32).collect();
-        for i in (1..dim).rev() {
-            let j = (rnd() * (i + 1) as f64) as usize % (i + 1);
-            perm.swap(i, j);
-        }
-        let (mut kp, mut ki, mut kx) = (vec![0u32], Vec::new(), Vec::new());
-        for j in 0..dim {
-            for i in 0..j {
-                if rnd() < density {
-                    ki.push(i as u32);
-                    kx.push(rnd() - 0.5);
-                }
-            }
-            ki.push(j as u32);
-            let primal = (perm[j] as usize) < np;
-            kx.push(if primal { 3.0 + rnd() } else { -3.0 - rnd() } * dim as f64);
-            kp.push(ki.len() as u32);
-        }
-        (kp, ki, kx, perm, np)
-    }
 
     struct Sym {
         w: Vec<u32>,
