@@ -18,6 +18,8 @@
 //!   [`solver::ConicSolver`] trait.
 //! - [`guidance`]: SCvx powered-descent guidance (onboard atmosphere, drag model, exact
 //!   discretisation, fixed-pattern SOCP assembly) implementing [`traj::TrajectoryPlanner`].
+//! - [`atmos`]: the one onboard atmosphere (US76 with altitude derivatives) for guidance,
+//!   state propagation and control.
 //! - [`traj`]: the guidance-to-control contract (trajectory table, planner trait).
 //! - [`config`]: every capacity and rate as a named `const`.
 //! - [`cfg`](mod@cfg): the flight configuration (parameter table, defaults, validation, hashing,

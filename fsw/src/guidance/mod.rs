@@ -16,7 +16,8 @@
 //! ```
 //!
 //! Modules, bottom-up:
-//! - [`atmos`]: the onboard US76 atmosphere (independent of the plant's) with derivatives.
+//! - [`crate::atmos`] (shared with state propagation and control): the onboard US76
+//!   atmosphere (independent of the plant's) with derivatives.
 //! - [`model`]: dynamics, Jacobians, drag-coefficient models and nondimensional scaling.
 //! - [`discretize`]: exact first-order-hold discretisation by RK4 of the sensitivities.
 //! - [`socp`]: the fixed-pattern conic problem storage.
