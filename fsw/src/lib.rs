@@ -16,7 +16,7 @@
 //!   and link statistics.
 //! - [`solver`]: the conic problem description shared by every SOCP backend, and the
 //!   [`solver::ConicSolver`] trait.
-//! - [`guidance`]: SCvx powered-descent guidance (onboard atmosphere, drag model, exact
+//! - [`guidance`]: SCvx powered-descent guidance (drag model, exact
 //!   discretisation, fixed-pattern SOCP assembly) implementing [`traj::TrajectoryPlanner`].
 //! - [`atmos`]: the one onboard atmosphere (US76 with altitude derivatives) for guidance,
 //!   state propagation and control.
