@@ -266,6 +266,14 @@ pub struct FlightSummary {
     /// Reason text when the flight software refused the configuration.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub refusal: Option<String>,
+    /// Conic solver of the flight software (`"embedded"` or `"clarabel"`), where the caller
+    /// recorded it (`sil fly`, `sil cases`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub solver: Option<String>,
+    /// The numerical-sensitivity probe's SOCP cost perturbation, when one was flown
+    /// (`sil fly --cost-perturbation`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cost_perturbation: Option<crate::perturb::CostPerturbation>,
     /// Guidance figures.
     pub guidance: GuidanceSummary,
     /// Bus figures.
@@ -827,6 +835,8 @@ fn fly_inline<P: TrajectoryPlanner, S: ConicSolver>(
         safe_time_s,
         final_mode: format!("{:?}", last_tm.map_or(FlightMode::Boot, |t| t.mode)),
         refusal,
+        solver: None,
+        cost_perturbation: None,
         guidance: GuidanceSummary {
             solves: gs,
             failures: gf,

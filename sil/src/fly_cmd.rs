@@ -31,6 +31,16 @@ pub enum SolverChoice {
     Embedded,
 }
 
+impl SolverChoice {
+    /// The name used on the command line, in scenario files and in summaries.
+    pub const fn name(self) -> &'static str {
+        match self {
+            SolverChoice::Clarabel => "clarabel",
+            SolverChoice::Embedded => "embedded",
+        }
+    }
+}
+
 /// Workspace of the embedded solver in SIL: doubles. The K = 50 guidance SOCP needs 112 996
 /// (`tools socp --bench`, `requirement()`); this is that plus 10 %. K = 30 needs 67 376.
 pub const EMBEDDED_F: usize = 124_300;
@@ -79,7 +89,7 @@ pub fn fly_scenario_perturbed(
 ) -> anyhow::Result<FlightRecord> {
     let flight = from_scenario(sc)?;
     let g = flight.guidance;
-    match (solver, perturbation) {
+    let mut record = match (solver, perturbation) {
         (SolverChoice::Clarabel, None) => fly_built(&flight.setup, move || {
             (Scvx::new(g), ClarabelSolver::default())
         }),
@@ -95,7 +105,10 @@ pub fn fly_scenario_perturbed(
         (SolverChoice::Embedded, Some(p)) => fly_built(&flight.setup, move || {
             (Scvx::new(g), PerturbedCost::new(EmbeddedSolver::new(), p))
         }),
-    }
+    }?;
+    record.summary.solver = Some(solver.name().into());
+    record.summary.cost_perturbation = perturbation;
+    Ok(record)
 }
 
 /// Runs the command.

@@ -22,7 +22,7 @@ use rand_chacha::ChaCha8Rng;
 pub const MAX_REL: f64 = 1e-3;
 
 /// A cost perturbation: relative size and seed.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct CostPerturbation {
     /// Size relative to ‖c‖∞ of each coefficient's shift, in (0, [`MAX_REL`]].
     pub rel: f64,

@@ -210,6 +210,8 @@ fn synthetic_record(n: usize) -> FlightRecord {
         safe_time_s: 0.0,
         final_mode: "Touchdown".into(),
         refusal: None,
+        solver: None,
+        cost_perturbation: None,
         guidance: GuidanceSummary {
             solves: 5,
             failures: 1,

@@ -162,6 +162,8 @@ fn assert_embedded_flies_like_clarabel(
     let clarabel = fly_scenario(sc, SolverChoice::Clarabel).expect("flight");
     let embedded = fly_scenario(sc, SolverChoice::Embedded).expect("flight");
     assert_landed(&embedded, label);
+    assert_eq!(clarabel.summary.solver.as_deref(), Some("clarabel"));
+    assert_eq!(embedded.summary.solver.as_deref(), Some("embedded"));
     let (a, b) = (
         clarabel.summary.landing_error_m,
         embedded.summary.landing_error_m,
@@ -213,8 +215,15 @@ fn sub_tolerance_cost_perturbations_leave_the_nominal_flight_within_its_floor() 
     // physical, change).
     let sc = load_scenario(None, &[]).expect("scenario");
     let base = fly_scenario(&sc, SolverChoice::Clarabel).expect("flight");
-    let moved = perturbed_clarabel_miss(&sc, 1);
-    let change = (moved - base.summary.landing_error_m).abs();
+    let p = sil::perturb::CostPerturbation::new(1e-10, 1).expect("valid perturbation");
+    let moved = fly_scenario_perturbed(&sc, SolverChoice::Clarabel, Some(p)).expect("flight");
+    assert_eq!(
+        moved.summary.cost_perturbation,
+        Some(p),
+        "recorded in the summary"
+    );
+    assert_eq!(base.summary.cost_perturbation, None);
+    let change = (moved.summary.landing_error_m - base.summary.landing_error_m).abs();
     assert!(change > 0.0 && change < 0.1, "change {change} m");
 }
 

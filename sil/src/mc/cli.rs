@@ -134,7 +134,7 @@ impl BaseOptions {
             s += &format!(" t_max_s={t}");
         }
         if let Some(solver) = self.solver {
-            s += &format!(" solver={solver:?}").to_lowercase();
+            s += &format!(" solver={}", solver.name());
         }
         s
     }
