@@ -7,8 +7,7 @@
 //! point of a nearly flat optimum the solver returns can change.
 //!
 //! What it is for: a perturbation of 1e-10 of ‖c‖∞ is far below what either conic solver
-//! resolves at its 1e-8 stopping tolerances and far below the discretisation error of the
-//! SOCP data themselves. How much such a change moves a flight's landing figures is the
+//! resolves at its 1e-8 stopping tolerances. How much such a change moves a flight's landing figures is the
 //! flight's numerical noise floor: two solvers whose flights differ by less cannot be told
 //! apart by that flight (`sil fly --cost-perturbation 1e-10 --perturbation-seed N`;
 //! `tests/tests/flights.rs` and `docs/solver.md`, "Whole-flight checks").
