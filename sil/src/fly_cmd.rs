@@ -89,20 +89,15 @@ pub fn fly_scenario_perturbed(
 ) -> anyhow::Result<FlightRecord> {
     let flight = from_scenario(sc)?;
     let g = flight.guidance;
-    let mut record = match (solver, perturbation) {
-        (SolverChoice::Clarabel, None) => fly_built(&flight.setup, move || {
-            (Scvx::new(g), ClarabelSolver::default())
-        }),
-        (SolverChoice::Embedded, None) => {
-            fly_built(&flight.setup, move || (Scvx::new(g), EmbeddedSolver::new()))
-        }
-        (SolverChoice::Clarabel, Some(p)) => fly_built(&flight.setup, move || {
+    let p = perturbation;
+    let mut record = match solver {
+        SolverChoice::Clarabel => fly_built(&flight.setup, move || {
             (
                 Scvx::new(g),
                 PerturbedCost::new(ClarabelSolver::default(), p),
             )
         }),
-        (SolverChoice::Embedded, Some(p)) => fly_built(&flight.setup, move || {
+        SolverChoice::Embedded => fly_built(&flight.setup, move || {
             (Scvx::new(g), PerturbedCost::new(EmbeddedSolver::new(), p))
         }),
     }?;

@@ -39,22 +39,22 @@ impl CostPerturbation {
     }
 }
 
-/// `inner` solving every problem with its cost vector perturbed (see the module docs).
+/// `inner` solving every problem with its cost vector perturbed (see the module docs), or,
+/// without a perturbation, exactly as `inner` alone.
 #[derive(Debug)]
 pub struct PerturbedCost<S> {
     inner: S,
-    rel: f64,
-    rng: ChaCha8Rng,
+    /// Relative size and stream; `None`: problems pass through unchanged.
+    perturbation: Option<(f64, ChaCha8Rng)>,
     c: Vec<f64>,
 }
 
 impl<S> PerturbedCost<S> {
     /// Wraps `inner`.
-    pub fn new(inner: S, p: CostPerturbation) -> Self {
+    pub fn new(inner: S, p: Option<CostPerturbation>) -> Self {
         Self {
             inner,
-            rel: p.rel,
-            rng: ChaCha8Rng::seed_from_u64(p.seed),
+            perturbation: p.map(|p| (p.rel, ChaCha8Rng::seed_from_u64(p.seed))),
             c: Vec::new(),
         }
     }
@@ -68,10 +68,13 @@ impl<S: ConicSolver> ConicSolver for PerturbedCost<S> {
         s: &mut [f64],
         z: &mut [f64],
     ) -> Result<SolveInfo, ProblemError> {
-        let scale = self.rel * problem.c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let Some((rel, rng)) = &mut self.perturbation else {
+            return self.inner.solve(problem, x, s, z);
+        };
+        let scale = *rel * problem.c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         self.c.clear();
         for &cj in problem.c {
-            let u: f64 = self.rng.random_range(-1.0..=1.0);
+            let u: f64 = rng.random_range(-1.0..=1.0);
             self.c.push(cj + scale * u);
         }
         let perturbed = ConicProblem {
@@ -144,7 +147,7 @@ mod tests {
         let c = [-2.0, 1.0];
         let run = |seed| {
             let p = CostPerturbation::new(1e-6, seed).unwrap();
-            let mut w = PerturbedCost::new(spy(), p);
+            let mut w = PerturbedCost::new(spy(), Some(p));
             for _ in 0..3 {
                 let (info, x) = solve_box(&mut w, &c).unwrap();
                 assert_eq!(info.status, SolveStatus::Solved);
@@ -162,6 +165,16 @@ mod tests {
                 assert!(shift > 0.0 && shift <= 2e-6, "shift {shift}");
             }
         }
+    }
+
+    #[test]
+    fn without_a_perturbation_problems_pass_through_unchanged() {
+        let c = [-2.0, 1.0];
+        let mut w = PerturbedCost::new(spy(), None);
+        let (info, x) = solve_box(&mut w, &c).unwrap();
+        assert_eq!(info.status, SolveStatus::Solved);
+        assert!((x[0] - 1.0).abs() < 1e-6 && x[1].abs() < 1e-6, "{x:?}");
+        assert_eq!(w.inner.seen, vec![c.to_vec()]);
     }
 
     #[test]
