@@ -141,20 +141,25 @@ fn invalid_configuration_is_refused_and_no_flight_happens() {
 /// Landing error of `sc` flown with Clarabel whose SOCP costs are perturbed by 1e-10 of
 /// their largest coefficient (seed `seed`): as good a solve as the unperturbed one, far
 /// below both solvers' 1e-8 tolerances.
-fn perturbed_clarabel_miss(sc: &sil::scenario::Scenario, seed: u64) -> f64 {
+fn perturbed_miss(sc: &sil::scenario::Scenario, solver: SolverChoice, seed: u64) -> f64 {
     let p = sil::perturb::CostPerturbation::new(1e-10, seed).expect("valid perturbation");
-    fly_scenario_perturbed(sc, SolverChoice::Clarabel, Some(p))
+    fly_scenario_perturbed(sc, solver, Some(p))
         .expect("flight")
         .summary
         .landing_error_m
 }
 
-/// The embedded solver lands `sc` and its landing error is within 0.1 m of the Clarabel
-/// flight's, or, where the flight itself cannot resolve 0.1 m, within its noise floor: the
-/// largest change of Clarabel's own landing error under two sub-tolerance cost
-/// perturbations. Measured (docs/solver.md, "Whole-flight checks"): floors 0.02 m
-/// (nominal), 0.008 (perfect), 0.002 (reference), 0.47 (actual) and 0.46 m (adapted);
-/// embedded differences 0.0099, 0.0001, 0.0006, 0.20 and 0.10 m.
+/// The embedded solver lands `sc` with its landing error within 0.1 m of a Clarabel flight.
+///
+/// Where the unperturbed flights differ by 0.1 m or more, the scenario starts exactly in a
+/// plane of symmetry that only Clarabel's rounding preserves (docs/solver.md, "Whole-flight
+/// checks"): any other rounding, or a 1e-10 cost perturbation, takes the flight out of the
+/// plane and moves the landing by up to 0.47 m. Then both solvers fly the same two
+/// sub-tolerance perturbations (seeds 1 and 2), which break the symmetry alike, and must
+/// land within 0.1 m of each other on each; and the unperturbed embedded flight must land
+/// within 0.1 m of one of Clarabel's three flights of the scenario. Measured: unperturbed
+/// differences 0.005, 0.000003 and 0.00002 m (nominal, perfect, reference); under the same
+/// perturbations 0.001 / 0.041 m (`rlv-actual`) and 0.004 / 0.076 m (`rlv-adapted`).
 fn assert_embedded_flies_like_clarabel(
     sc: &sil::scenario::Scenario,
     label: &str,
@@ -168,16 +173,21 @@ fn assert_embedded_flies_like_clarabel(
         clarabel.summary.landing_error_m,
         embedded.summary.landing_error_m,
     );
-    let diff = (a - b).abs();
-    if diff >= 0.1 {
-        let floor = [1, 2]
-            .map(|seed| (perturbed_clarabel_miss(sc, seed) - a).abs())
-            .into_iter()
-            .fold(0.0f64, f64::max);
+    if (a - b).abs() >= 0.1 {
+        let mut nearest = (a - b).abs();
+        for seed in [1, 2] {
+            let c = perturbed_miss(sc, SolverChoice::Clarabel, seed);
+            let e = perturbed_miss(sc, SolverChoice::Embedded, seed);
+            assert!(
+                (c - e).abs() < 0.1,
+                "{label}, perturbation seed {seed}: embedded {e} m vs Clarabel {c} m"
+            );
+            nearest = nearest.min((c - b).abs());
+        }
         assert!(
-            diff < floor,
-            "{label}: embedded {b} m vs Clarabel {a} m ({diff} m) beyond the flight's noise \
-             floor {floor} m"
+            nearest < 0.1,
+            "{label}: embedded {b} m is {nearest} m from the nearest of Clarabel's flights \
+             (unperturbed {a} m)"
         );
     }
     [clarabel, embedded]

@@ -81,6 +81,16 @@ const IR_RELTOL: f64 = 1e-13;
 const IR_ABSTOL: f64 = 1e-12;
 const IR_MAX_ITER: usize = 1;
 const IR_STOP_RATIO: f64 = 5.0;
+/// The two-column solves (initial point; constant part with the affine predictor) skip
+/// refinement when the residual the static regularisation leaves is already small: the
+/// factor solves `(K + εS) x̃ = b` (`S = diag(±1)`), so `b − K x̃ = εS x̃` up to the
+/// factorisation's rounding, of norm `ε‖x̃‖∞`, known without a product with `K`. The
+/// solve is accepted when `ε‖x̃‖∞ ≤ IR_ABSTOL + IR_SKIP_REL · ‖b‖∞`, an inexact-Newton
+/// forcing term far below what the predictor needs (on the guidance SOCPs the ratio is at
+/// most 3.3e-8, so these solves never refine). The corrector, whose direction is the step
+/// taken, is always refined as before: skipping it as well fails the unbounded-problem
+/// detection and the Solved status of a powered-descent QP in the tests.
+const IR_SKIP_REL: f64 = 1e-6;
 /// Fraction of the step to the boundary taken by the combined step.
 const MAX_STEP_FRACTION: f64 = 0.99;
 /// Steps shorter than this end the solve (insufficient progress).
@@ -2057,15 +2067,27 @@ fn kkt_solve(k: &Kkt<'_>, kb: &mut [f64], rhs: &mut [f64], checked: bool) -> boo
 
 /// [`kkt_solve`] (unchecked rule) of two right-hand sides `rhs0` and `rhs1` with the same
 /// factor, as one two-column block: each entry of `L` and `K` is loaded once for both
-/// columns. Every column gets exactly the operations of [`kkt_solve`], so the solutions are
-/// bit-identical to two single solves. `kb` (length ≥ 4 dim) holds the interleaved
-/// solutions and residuals.
+/// columns. When both columns pass the [`IR_SKIP_REL`] test the unrefined solutions are
+/// returned; otherwise every column gets exactly the operations of [`kkt_solve`], so the
+/// solutions are bit-identical to two single solves. `kb` (length ≥ 4 dim) holds the
+/// interleaved solutions and residuals.
 fn kkt_solve2(k: &Kkt<'_>, kb: &mut [f64], rhs0: &mut [f64], rhs1: &mut [f64]) -> bool {
     let dim = k.dim.min(rhs0.len()).min(rhs1.len()).min(kb.len() / 4);
     let (px, pr) = kb[..4 * dim].split_at_mut(2 * dim);
     k.solve_perm2(rhs0, rhs1, px);
-    let tol0 = IR_ABSTOL + IR_RELTOL * norm_inf(rhs0);
-    let tol1 = IR_ABSTOL + IR_RELTOL * norm_inf(rhs1);
+    let (nb0, nb1) = (norm_inf(rhs0), norm_inf(rhs1));
+    let (mut nx0, mut nx1) = (0.0f64, 0.0f64);
+    for x in px.chunks_exact(2) {
+        nx0 = nx0.max(x[0].abs());
+        nx1 = nx1.max(x[1].abs());
+    }
+    if k.reg * nx0 <= IR_ABSTOL + IR_SKIP_REL * nb0 && k.reg * nx1 <= IR_ABSTOL + IR_SKIP_REL * nb1
+    {
+        unpermute2(k, px, rhs0, rhs1);
+        return rhs0.iter().chain(rhs1.iter()).all(|v| v.is_finite());
+    }
+    let tol0 = IR_ABSTOL + IR_RELTOL * nb0;
+    let tol1 = IR_ABSTOL + IR_RELTOL * nb1;
     ldl::sym_mul2(dim, k.kp, k.ki, k.kx, px, pr);
     let (mut n0, mut n1) = (0.0f64, 0.0f64);
     for ((p, &pk), sv) in pr
@@ -2096,7 +2118,13 @@ fn kkt_solve2(k: &Kkt<'_>, kb: &mut [f64], rhs0: &mut [f64], rhs1: &mut [f64]) -
             }
         }
     }
-    for (&pk, x) in k.perm[..dim].iter().zip(px.chunks_exact(2)) {
+    unpermute2(k, px, rhs0, rhs1);
+    rhs0.iter().chain(rhs1.iter()).all(|v| v.is_finite())
+}
+
+/// Writes the interleaved permuted solutions `px` back to `rhs0` and `rhs1` (original order).
+fn unpermute2(k: &Kkt<'_>, px: &[f64], rhs0: &mut [f64], rhs1: &mut [f64]) {
+    for (&pk, x) in k.perm[..k.dim].iter().zip(px.chunks_exact(2)) {
         let pk = pk as usize;
         if let Some(r) = rhs0.get_mut(pk) {
             *r = x[0];
@@ -2105,7 +2133,6 @@ fn kkt_solve2(k: &Kkt<'_>, kb: &mut [f64], rhs0: &mut [f64], rhs1: &mut [f64]) -
             *r = x[1];
         }
     }
-    rhs0.iter().chain(rhs1.iter()).all(|v| v.is_finite())
 }
 
 /// Clarabel's shift of an initial `s` or `z` into the cone interior.
