@@ -449,6 +449,46 @@ mod tests {
     }
 
     #[test]
+    fn regularised_solve_leaves_exactly_the_static_residual() {
+        // The premise of the solver's refinement skip (`IR_SKIP_REL`): solving with
+        // K + εS (S = +1 on primal, −1 on dual pivots) leaves b − K x̃ = εS x̃ up to the
+        // factorisation's rounding, so ε‖x̃‖∞ is the residual without a product with K.
+        // ε = 1e-3 makes the static residual 1e6 times the rounding level.
+        let eps = 1e-3;
+        for seed in 1..=20u64 {
+            let mut rnd = uniform(seed);
+            let dim = 30 + (seed as usize % 5) * 10;
+            let (kp, ki, kx, perm, np) = random_kkt(&mut rnd, dim, 0.15);
+            let sign = |j: usize| if (perm[j] as usize) < np { 1.0 } else { -1.0 };
+            let mut kreg = kx.clone();
+            for j in 0..dim {
+                let d = kp[j + 1] as usize - 1;
+                kreg[d] += eps * sign(j);
+            }
+            let (lp, li, lx, dinv) = ldl(&kp, &ki, &kreg, &perm, np);
+            let b: Vec<f64> = (0..dim).map(|_| rnd() - 0.5).collect();
+            let mut x = b.clone();
+            solve(dim, &lp, &li, &lx, &dinv, &mut x);
+            let mut k_x = vec![0.0; dim];
+            sym_mul(dim, &kp, &ki, &kx, &x, &mut k_x);
+            let (mut gap, mut stat) = (0.0f64, 0.0f64);
+            for j in 0..dim {
+                let r = b[j] - k_x[j];
+                stat = stat.max((eps * sign(j) * x[j]).abs());
+                gap = gap.max((r - eps * sign(j) * x[j]).abs());
+            }
+            assert!(
+                stat > 1e-7,
+                "seed {seed}: static residual {stat} measurable"
+            );
+            assert!(
+                gap <= 1e-12 * stat.max(1.0),
+                "seed {seed}: {gap} against {stat}"
+            );
+        }
+    }
+
+    #[test]
     fn factors_quasi_definite_matrix() {
         // K = [4 1 2; 1 3 0; 2 0 -5] (upper CSC).
         let kp = [0u32, 1, 3, 5];
