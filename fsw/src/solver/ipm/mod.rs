@@ -86,8 +86,8 @@ const IR_STOP_RATIO: f64 = 5.0;
 /// factor solves `(K + εS) x̃ = b` (`S = diag(±1)`), so `b − K x̃ = εS x̃` up to the
 /// factorisation's rounding, of norm `ε‖x̃‖∞`, known without a product with `K`. The
 /// solve is accepted when `ε‖x̃‖∞ ≤ IR_ABSTOL + IR_SKIP_REL · ‖b‖∞`, an inexact-Newton
-/// forcing term far below what the predictor needs (on the guidance SOCPs the ratio is at
-/// most 3.3e-8, so these solves never refine). The corrector, whose direction is the step
+/// forcing term far below what the predictor needs (on the K = 50 guidance SOCPs 0, 3 and
+/// 7 the ratio is at most 3.3e-8 in every iteration, so these solves never refine). The corrector, whose direction is the step
 /// taken, is always refined as before: skipping it as well fails the unbounded-problem
 /// detection and the Solved status of a powered-descent QP in the tests.
 const IR_SKIP_REL: f64 = 1e-6;
