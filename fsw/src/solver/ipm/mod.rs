@@ -29,7 +29,9 @@
 //! reported by [`IpmSolver::requirement`] after a successful setup, or in
 //! [`ProblemError::WorkspaceTooSmall`] when it does not fit; [`workspace_f64_len`] and
 //! [`workspace_u32_len`] give them as `const fn`s once `nnz(L)` is known (for example from
-//! `tools socp`).
+//! `tools socp`). The setup's scratch (pattern copies, the ordering's elimination graph)
+//! borrows the float array, which holds nothing between solves, so the integer array needs
+//! only the fixed part and the factor's structure.
 //!
 //! ## Usage
 //! ```
@@ -129,8 +131,9 @@ pub const fn workspace_f64_len(
 /// zero row counts 1, a second-order cone of dimension q counts q(q+1)/2), `nnz_kkt` stored
 /// entries in the upper KKT triangle and `factor_u32` integers of the factor's structure
 /// ([`Requirement::factor_u32_len`]: `n + m + 1 + nnz(L)` for the scalar factor, the
-/// supernodal structure otherwise). Setup temporarily needs more (the ordering's
-/// elimination graph), see [`IpmSolver::requirement`].
+/// supernodal structure otherwise). The setup's scratch lives in the float array
+/// ([`Requirement::f64_setup_len`]); the supernodal analysis may need a little more here
+/// ([`Requirement::u32_setup_len`]).
 #[allow(clippy::too_many_arguments)]
 pub const fn workspace_u32_len(
     n: usize,
@@ -409,8 +412,13 @@ pub struct Requirement {
     pub f64_len: usize,
     /// 32-bit integers used after setup.
     pub u32_len: usize,
-    /// 32-bit integers the setup used at its peak (ordering); `I` must be at least this.
+    /// 32-bit integers the setup used at its peak (the factor's structure and, for the
+    /// supernodal factor, its analysis); `I` must be at least this.
     pub u32_setup_len: usize,
+    /// Doubles the setup used at its peak: its scratch (the ordering's elimination graph,
+    /// the pattern copies) lives in the float buffer, two `u32` per `f64`, because that
+    /// buffer holds nothing between solves. `F` must be at least this and [`Self::f64_len`].
+    pub f64_setup_len: usize,
     /// Stored entries of the upper KKT triangle.
     pub nnz_kkt: usize,
     /// Stored entries of the factor `L`: its structural nonzeros for the scalar factor; for
@@ -448,7 +456,12 @@ impl Requirement {
         } else {
             self.u32_len
         };
-        8 * self.f64_len + 4 * i
+        let f = if self.f64_setup_len > self.f64_len {
+            self.f64_setup_len
+        } else {
+            self.f64_len
+        };
+        8 * f + 4 * i
     }
 }
 
@@ -511,6 +524,7 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
                 f64_len: 0,
                 u32_len: 0,
                 u32_setup_len: 0,
+                f64_setup_len: 0,
                 nnz_kkt: 0,
                 nnz_l: 0,
                 factor_u32_len: 0,
@@ -572,7 +586,9 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
         let ffix = lay.f64_total();
         let ifix = lay.fixed_u32();
         // Scratch: original KKT pattern (dim + 1 + nnz_k), then A by rows (m + 1 + nnz_a) or
-        // the ordering (4 dim + pool ≥ 2 nnz_k + 2 dim) or the permutation map (nnz_k).
+        // the ordering (4 dim + pool ≥ 2 nnz_k + 2 dim) or the permutation map (nnz_k). It
+        // lives in the float buffer, which holds nothing between solves (every solve loads
+        // its data, scaling and iterates afresh), two u32 per f64.
         let dim = lay.dim;
         let scratch_min = dim
             + 1
@@ -580,20 +596,22 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
             + (6 * dim + order::blocks(dim) + 2 * lay.nnz_k)
                 .max(2 * lay.m + 1 + 2 * lay.nnz_a)
                 .max(lay.nnz_k + 7 * dim);
-        if ifix + scratch_min > I {
+        let fmin = ffix.max(scratch_min.div_ceil(2));
+        if fmin > F {
             return Err(ProblemError::WorkspaceTooSmall {
-                needed: 4 * (ifix + scratch_min),
-                available: 4 * I,
-            });
-        }
-        if ffix > F {
-            return Err(ProblemError::WorkspaceTooSmall {
-                needed: 8 * ffix,
+                needed: 8 * fmin,
                 available: 8 * F,
             });
         }
+        if ifix + dim + 1 > I {
+            return Err(ProblemError::WorkspaceTooSmall {
+                needed: 4 * (ifix + dim + 1),
+                available: 4 * I,
+            });
+        }
         let mut iw = IWs::carve(&mut self.ibuf, &lay);
-        let sy = build_symbolic(problem, &lay, &mut iw, self.amalg)?;
+        let scratch: &mut [u32] = bytemuck::cast_slice_mut(&mut self.fbuf[..]);
+        let sy = build_symbolic(problem, &lay, &mut iw, scratch, self.amalg)?;
         let mut lay = lay;
         lay.supernodal = sy.supernodal;
         if sy.supernodal {
@@ -608,7 +626,8 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
         self.req = Requirement {
             f64_len: ftot,
             u32_len: ulen,
-            u32_setup_len: ifix + sy.peak,
+            u32_setup_len: ifix + sy.tail_peak,
+            f64_setup_len: sy.scratch_peak.div_ceil(2),
             nnz_kkt: lay.nnz_k,
             nnz_l: lay.nnz_l,
             factor_u32_len: lay.factor_u32(),
@@ -861,6 +880,7 @@ fn build_symbolic(
     p: &ConicProblem<'_>,
     lay: &Layout,
     iw: &mut IWs<'_>,
+    scratch: &mut [u32],
     relax: Amalgamation,
 ) -> Result<Symbolic, ProblemError> {
     let (n, m, dim) = (lay.n, lay.m, lay.dim);
@@ -878,9 +898,10 @@ fn build_symbolic(
         row += sp.dim;
     }
 
-    // Scratch layout in the tail.
+    // Scratch layout (in the float buffer, idle during setup; see `IpmSolver::setup`). The
+    // u32 tail receives only the factor's structure, below.
     let tail = core::mem::take(&mut iw.tail);
-    let (ocol, rest) = tail.split_at_mut(dim + 1);
+    let (ocol, rest) = scratch.split_at_mut(dim + 1);
     let (orow, rest) = rest.split_at_mut(lay.nnz_k);
     // A by rows: rowptr (m + 1), then (col, nz index) pairs.
     {
@@ -966,8 +987,10 @@ fn build_symbolic(
     let pool_len = rest.len();
     let md_used = order::min_degree(dim, ocol, orow, iw.perm, rest).map_err(|e| match e {
         order::OrderError::PoolTooSmall(need) => ProblemError::WorkspaceTooSmall {
-            needed: 4 * (need + dim + 1 + lay.nnz_k),
-            available: 4 * (pool_len + dim + 1 + lay.nnz_k),
+            needed: 8 * lay
+                .f64_total()
+                .max((need + dim + 1 + lay.nnz_k).div_ceil(2)),
+            available: 8 * (pool_len + dim + 1 + lay.nnz_k) / 2,
         },
     })?;
     // After the ordering: the map of each pattern entry, the inverse permutation, a column
@@ -978,7 +1001,7 @@ fn build_symbolic(
     let (next, rest2) = rest2.split_at_mut(dim);
     let (mdperm, rest2) = rest2.split_at_mut(dim);
     let awork = &mut rest2[..5 * dim + 1];
-    let peak = dim + 1 + lay.nnz_k + md_used.max(lay.nnz_k + 8 * dim + 1);
+    let scratch_peak = dim + 1 + lay.nnz_k + md_used.max(lay.nnz_k + 8 * dim + 1);
     permute_pattern(dim, ocol, orow, iw.perm, iperm, next, iw.kp, iw.ki, qmap);
     let try_sn = relax.min_flop_width.is_finite();
     let mut supernodal = false;
@@ -1033,7 +1056,6 @@ fn build_symbolic(
     } else {
         analysed
     };
-    let peak = peak.max(stats.peak);
     if supernodal {
         if shape.len() > tl {
             return Err(ProblemError::WorkspaceTooSmall {
@@ -1042,7 +1064,8 @@ fn build_symbolic(
             });
         }
         return Ok(Symbolic {
-            peak: peak.max(shape.len()),
+            tail_peak: stats.peak.max(shape.len()),
+            scratch_peak,
             shape,
             stats,
             supernodal,
@@ -1050,25 +1073,24 @@ fn build_symbolic(
         });
     }
     // Scalar factor: the elimination tree, then the row patterns of `L`. `lp` and the
-    // pattern of `L` go to the start of the tail, the tree and a marker to its end.
-    if tl < 3 * dim + 1 {
+    // pattern of `L` go to the start of the tail, the tree and a marker to the (dead)
+    // scratch.
+    if tl < dim + 1 || scratch.len() < 2 * dim {
         return Err(ProblemError::Backend);
     }
-    let (head, tree) = tail.split_at_mut(tl - 2 * dim);
-    let (lp, head) = head.split_at_mut(dim + 1);
-    let (mark, parent) = tree.split_at_mut(dim);
+    let (lp, head) = tail.split_at_mut(dim + 1);
+    let (mark, parent) = scratch[..2 * dim].split_at_mut(dim);
     if !ldl::etree(dim, iw.kp, iw.ki, mark, parent) {
         return Err(ProblemError::Backend);
     }
     let nnz_l = ldl::row_counts(dim, iw.kp, iw.ki, parent, mark, lp);
     if nnz_l > head.len() {
         return Err(ProblemError::WorkspaceTooSmall {
-            needed: 4 * (fixed + nnz_l + 3 * dim + 1),
+            needed: 4 * (fixed + nnz_l + dim + 1),
             available: 4 * (fixed + tl),
         });
     }
     ldl::row_pattern(dim, iw.kp, iw.ki, parent, mark, lp, &mut head[..nnz_l]);
-    let peak = peak.max(nnz_l + 3 * dim + 1);
     let li = &head[..nnz_l];
     let (mut flops, mut max_row) = (0usize, 0usize);
     for k in 0..dim {
@@ -1085,7 +1107,8 @@ fn build_symbolic(
         ..stats
     };
     Ok(Symbolic {
-        peak,
+        tail_peak: nnz_l + dim + 1,
+        scratch_peak: scratch_peak.max(2 * dim),
         shape,
         stats,
         supernodal,
@@ -1095,8 +1118,11 @@ fn build_symbolic(
 
 /// What [`build_symbolic`] found.
 struct Symbolic {
-    /// Peak scratch use (u32 entries past the fixed part).
-    peak: usize,
+    /// Peak use of the u32 tail (entries past the fixed part): the factor's structure and,
+    /// for the supernodal one, its analysis.
+    tail_peak: usize,
+    /// Peak use of the setup scratch (u32 entries, in the float buffer).
+    scratch_peak: usize,
     /// The supernodal partition's shape (used or not, after the postorder; zero when not
     /// analysed).
     shape: sn::Shape,

@@ -228,6 +228,66 @@ fn resolve_is_deterministic_and_uses_new_values() {
     assert!((i3.objective + 2.0 * core::f64::consts::SQRT_2).abs() < 1e-7);
 }
 
+/// The setup's scratch lives in the float buffer (two `u32` per `f64`): a set-up that finds
+/// the previous problem's floats there gives bit for bit what a fresh solver gives, the
+/// integer workspace needs no more than the factor's structure, and the sizes reported
+/// cover the scratch.
+#[test]
+fn setup_scratch_in_the_float_buffer_leaves_no_trace() {
+    let disc = ConicProblem {
+        p: None,
+        c: &[1.0, 1.0],
+        a: CscMatrix {
+            m: 3,
+            n: 2,
+            colptr: &[0, 1, 2],
+            rowval: &[1, 2],
+            nzval: &[1.0, 1.0],
+        },
+        b: &[1.0, 0.0, 0.0],
+        cones: &[Cone::SecondOrder(3)],
+    };
+    let lp = ConicProblem {
+        p: None,
+        c: &[-1.0, -2.0],
+        a: CscMatrix {
+            m: 3,
+            n: 2,
+            colptr: &[0, 2, 4],
+            rowval: &[0, 1, 0, 2],
+            nzval: &[1.0, -1.0, 1.0, -1.0],
+        },
+        b: &[1.0, 0.0, 0.0],
+        cones: &[Cone::Zero(1), Cone::Nonnegative(2)],
+    };
+    let bits = |p: &ConicProblem<'_>, solver: &mut Small| {
+        let (mut x, mut s, mut z) = ([0.0; 2], [0.0; 3], [0.0; 3]);
+        let info = solver.solve(p, &mut x, &mut s, &mut z).unwrap();
+        let mut out = [0u64; 9];
+        for (o, v) in out
+            .iter_mut()
+            .zip(x.iter().chain(&s).chain(&z).chain([&info.objective]))
+        {
+            *o = v.to_bits();
+        }
+        (out, info.iterations)
+    };
+    let mut reused = Small::new();
+    let first = bits(&disc, &mut reused);
+    // The float buffer now holds the disc's iterates; the LP's set-up runs over them.
+    let lp_reused = bits(&lp, &mut reused);
+    assert_eq!(lp_reused, bits(&lp, &mut Small::new()));
+    let req = reused.requirement();
+    assert!(!req.supernodal);
+    assert_eq!(
+        req.u32_setup_len, req.u32_len,
+        "no integer scratch beyond L's structure"
+    );
+    assert!(req.f64_setup_len > 0 && req.bytes() <= Small::workspace_bytes());
+    // And back: the disc again, after the LP, is the disc of a fresh solver.
+    assert_eq!(bits(&disc, &mut reused), first);
+}
+
 mod never_panics {
     use super::*;
     use proptest::prelude::*;
