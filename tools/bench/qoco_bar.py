@@ -185,7 +185,10 @@ def time_custom(q, reps, cflags):
         sz = subprocess.run(["size", "bench"], cwd=d, check=True, capture_output=True, text=True)
         text_b, data_b, bss_b = (int(v) for v in sz.stdout.splitlines()[1].split()[:3])
         out = subprocess.run(["./bench"], cwd=d, check=True, capture_output=True, text=True)
-        status, obj, iters = out.stdout.split()
+        code, obj, iters = out.stdout.split()
+        # `enum qoco_custom_solve_status` of the generated utils.h.
+        names = ["UNSOLVED", "SOLVED", "SOLVED_INACCURATE", "NUMERICAL_ERROR", "MAX_ITER"]
+        status = "QOCO_CUSTOM_" + (names[int(code)] if int(code) < len(names) else code)
         with open(os.path.join(d, "times.txt")) as f:
             times = [float(v) for v in f.read().split()]
         return dict(
