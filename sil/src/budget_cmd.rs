@@ -68,24 +68,33 @@ pub fn measure() -> anyhow::Result<BudgetReport> {
     put("downlink_buffer", fsw::config::DOWNLINK_BUFFER_BYTES);
     put("bus_receiver", size_of::<fsw::bus::Receiver>());
 
-    // The solver workspace the nominal guidance problem needs (one cold call).
-    let sc = load_scenario(None, &[])?;
-    let flight = from_scenario(&sc)?;
-    let settings = flight.guidance;
-    let state = sc.initial_state();
-    let needed = std::thread::scope(|scope| {
-        std::thread::Builder::new()
-            .stack_size(256 << 20)
-            .spawn_scoped(scope, move || {
-                let mut planner = Box::new(Scvx::new(settings));
-                let mut solver = Box::new(EmbeddedSolver::new());
-                let mut out = Trajectory::new();
-                let _ = planner.plan(&state, solver.as_mut(), &mut out);
-                solver.requirement().bytes()
-            })
-            .map(|h| h.join().unwrap_or(0))
-    })?;
-    memory.insert("solver_workspace_needed_k30".into(), needed as u64);
+    // The solver workspace the nominal guidance problem needs (one cold call), at the
+    // scenario's node count (30) and at K = 50 (issue 9 reports both).
+    for (key, overrides) in [
+        ("solver_workspace_needed_k30", vec![]),
+        (
+            "solver_workspace_needed_k50",
+            vec!["guidance.nodes=50".to_string()],
+        ),
+    ] {
+        let sc = load_scenario(None, &overrides)?;
+        let flight = from_scenario(&sc)?;
+        let settings = flight.guidance;
+        let state = sc.initial_state();
+        let needed = std::thread::scope(|scope| {
+            std::thread::Builder::new()
+                .stack_size(256 << 20)
+                .spawn_scoped(scope, move || {
+                    let mut planner = Box::new(Scvx::new(settings));
+                    let mut solver = Box::new(EmbeddedSolver::new());
+                    let mut out = Trajectory::new();
+                    let _ = planner.plan(&state, solver.as_mut(), &mut out);
+                    solver.requirement().bytes()
+                })
+                .map(|h| h.join().unwrap_or(0))
+        })?;
+        memory.insert(key.into(), needed as u64);
+    }
 
     // Timing: the nominal flight with the host clock as the cycle counter.
     let timed = load_scenario(None, &["sim.host_cycle_counter=true".into()])?;

@@ -33,6 +33,13 @@ fn committed_budgets_hold_and_a_tight_limit_fails() {
         needed > 0 && needed < capacity,
         "the guidance problem fits the workspace"
     );
+    let needed_k50 = report["memory_bytes"]["solver_workspace_needed_k50"]
+        .as_u64()
+        .unwrap();
+    assert!(
+        needed_k50 > needed && needed_k50 < capacity,
+        "K = 50 needs more than K = 30 and still fits the SIL workspace ({needed_k50} B)"
+    );
 
     let tight = budget_with("[memory_bytes]\ntrajectory_table = 100\n");
     assert_eq!(tight.status.code(), Some(1));
