@@ -68,16 +68,13 @@ pub fn measure() -> anyhow::Result<BudgetReport> {
     put("downlink_buffer", fsw::config::DOWNLINK_BUFFER_BYTES);
     put("bus_receiver", size_of::<fsw::bus::Receiver>());
 
-    // The solver workspace the nominal guidance problem needs (one cold call), at the
-    // scenario's node count (30) and at K = 50 (issue 9 reports both).
-    for (key, overrides) in [
-        ("solver_workspace_needed_k30", vec![]),
-        (
-            "solver_workspace_needed_k50",
-            vec!["guidance.nodes=50".to_string()],
-        ),
+    // The solver workspace the nominal guidance problem needs (one cold call) at K = 30 (the
+    // default) and K = 50 (issue 9 reports both).
+    for (key, nodes) in [
+        ("solver_workspace_needed_k30", 30),
+        ("solver_workspace_needed_k50", 50),
     ] {
-        let sc = load_scenario(None, &overrides)?;
+        let sc = load_scenario(None, &[format!("guidance.nodes={nodes}")])?;
         let flight = from_scenario(&sc)?;
         let settings = flight.guidance;
         let state = sc.initial_state();
@@ -93,6 +90,11 @@ pub fn measure() -> anyhow::Result<BudgetReport> {
                 })
                 .map(|h| h.join().unwrap_or(0))
         })?;
+        // No successful setup (a refused problem or a failed thread) reports 0, which a
+        // limit would pass: refuse it instead.
+        if needed == 0 {
+            anyhow::bail!("{key}: the K = {nodes} guidance call set up no solver workspace");
+        }
         memory.insert(key.into(), needed as u64);
     }
 

@@ -34,6 +34,7 @@ and reltol set to 1e-8), and each objective is compared with Clarabel's.
 import argparse
 import json
 import os
+import re
 import shutil
 import statistics
 import subprocess
@@ -202,8 +203,6 @@ def time_custom(q, reps, cflags):
 def time_embedded(exe, json_path, reps):
     """The embedded solver through `tools/examples/ipm_profile` on the CBF file next to the
     JSON (same stem): its CPU time per solve, mean over `reps` solves."""
-    import re
-
     cbf = os.path.splitext(json_path)[0] + ".cbf"
     out = subprocess.run([exe, cbf, str(reps)], check=True, capture_output=True, text=True)
     m = re.search(r"\(([0-9.]+) ms on the CPU\), ([0-9]+) iterations", out.stdout)
