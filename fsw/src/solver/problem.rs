@@ -198,6 +198,14 @@ pub enum ProblemError {
         /// What the workspace holds.
         available: usize,
     },
+    /// The backend cannot index a KKT system this large (the embedded solver stores its
+    /// row indices in 16 bits: `n + m` at most [`crate::solver::ipm::MAX_DIM`]).
+    TooLarge {
+        /// `n + m` of the problem.
+        dim: usize,
+        /// The largest `n + m` the backend takes.
+        max: usize,
+    },
     /// The backend refused the data for a reason of its own.
     Backend,
 }
@@ -225,6 +233,9 @@ impl fmt::Display for ProblemError {
                     f,
                     "problem needs {needed} workspace units, {available} available"
                 )
+            }
+            ProblemError::TooLarge { dim, max } => {
+                write!(f, "n + m = {dim} exceeds the backend's limit of {max}")
             }
             ProblemError::Backend => write!(f, "the backend refused the problem data"),
         }

@@ -16,23 +16,56 @@
 
 const NONE: u32 = u32::MAX;
 
+/// Storage of a row index or a permutation entry. The solver's workspace holds them as
+/// `u16` (problems with `n + m ≤ 65 535`, checked at setup); the setup's scratch and the
+/// tests use `u32`. The generic kernels compile to the same code for both, so the results
+/// do not depend on the width.
+pub(crate) trait Idx: Copy + Ord {
+    /// The index.
+    fn at(self) -> usize;
+    /// `v` stored (the caller has checked that it fits).
+    fn of(v: usize) -> Self;
+}
+
+impl Idx for u16 {
+    #[inline(always)]
+    fn at(self) -> usize {
+        self as usize
+    }
+    #[inline(always)]
+    fn of(v: usize) -> Self {
+        v as u16
+    }
+}
+
+impl Idx for u32 {
+    #[inline(always)]
+    fn at(self) -> usize {
+        self as usize
+    }
+    #[inline(always)]
+    fn of(v: usize) -> Self {
+        v as u32
+    }
+}
+
 /// `Σ_t val[t] · y[idx[t]]` with four independent accumulators (the sums of the factor and
 /// the forward solve are short and latency-bound with one). Fixed order, so deterministic.
 #[inline(always)]
-fn sparse_dot(idx: &[u32], val: &[f64], y: &[f64]) -> f64 {
+fn sparse_dot<X: Idx>(idx: &[X], val: &[f64], y: &[f64]) -> f64 {
     let n = idx.len().min(val.len());
     let (idx, val) = (&idx[..n], &val[..n]);
     let mut acc = [0.0f64; 4];
     let mut ic = idx.chunks_exact(4);
     let mut vc = val.chunks_exact(4);
     for (i, v) in (&mut ic).zip(&mut vc) {
-        acc[0] += v[0] * y[i[0] as usize];
-        acc[1] += v[1] * y[i[1] as usize];
-        acc[2] += v[2] * y[i[2] as usize];
-        acc[3] += v[3] * y[i[3] as usize];
+        acc[0] += v[0] * y[i[0].at()];
+        acc[1] += v[1] * y[i[1].at()];
+        acc[2] += v[2] * y[i[2].at()];
+        acc[3] += v[3] * y[i[3].at()];
     }
     for (&i, &v) in ic.remainder().iter().zip(vc.remainder()) {
-        acc[0] += v * y[i as usize];
+        acc[0] += v * y[i.at()];
     }
     (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
@@ -57,7 +90,7 @@ fn pair(y: &mut [f64], j: usize) -> &mut [f64] {
 /// operations and their order are exactly those of [`sparse_dot`], so the results are
 /// bit-identical to two single calls.
 #[inline(always)]
-fn sparse_dot2(idx: &[u32], val: &[f64], y: &[f64]) -> [f64; 2] {
+fn sparse_dot2<X: Idx>(idx: &[X], val: &[f64], y: &[f64]) -> [f64; 2] {
     let n = idx.len().min(val.len());
     let (idx, val) = (&idx[..n], &val[..n]);
     let mut a0 = [0.0f64; 4];
@@ -66,10 +99,10 @@ fn sparse_dot2(idx: &[u32], val: &[f64], y: &[f64]) -> [f64; 2] {
     let mut vc = val.chunks_exact(4);
     for (i, v) in (&mut ic).zip(&mut vc) {
         let (y0, y1, y2, y3) = (
-            at2(y, i[0] as usize),
-            at2(y, i[1] as usize),
-            at2(y, i[2] as usize),
-            at2(y, i[3] as usize),
+            at2(y, i[0].at()),
+            at2(y, i[1].at()),
+            at2(y, i[2].at()),
+            at2(y, i[3].at()),
         );
         a0[0] += v[0] * y0[0];
         a1[0] += v[0] * y0[1];
@@ -81,7 +114,7 @@ fn sparse_dot2(idx: &[u32], val: &[f64], y: &[f64]) -> [f64; 2] {
         a1[3] += v[3] * y3[1];
     }
     for (&i, &v) in ic.remainder().iter().zip(vc.remainder()) {
-        let yi = at2(y, i as usize);
+        let yi = at2(y, i.at());
         a0[0] += v * yi[0];
         a1[0] += v * yi[1];
     }
@@ -93,10 +126,10 @@ fn sparse_dot2(idx: &[u32], val: &[f64], y: &[f64]) -> [f64; 2] {
 
 /// Elimination tree of the permuted upper pattern. Returns false if the pattern is not upper
 /// triangular.
-pub(crate) fn etree(
+pub(crate) fn etree<X: Idx>(
     dim: usize,
     colptr: &[u32],
-    rowidx: &[u32],
+    rowidx: &[X],
     work: &mut [u32],
     parent: &mut [u32],
 ) -> bool {
@@ -107,7 +140,7 @@ pub(crate) fn etree(
     for j in 0..dim {
         work[j] = j as u32;
         for &i in &rowidx[colptr[j] as usize..colptr[j + 1] as usize] {
-            let mut i = i as usize;
+            let mut i = i.at();
             if i > j {
                 return false;
             }
@@ -125,10 +158,10 @@ pub(crate) fn etree(
 
 /// Row counts of `L` into `lp[1..]` and their prefix sums (`lp[0] = 0`), from the etree.
 /// Returns `nnz(L)`.
-pub(crate) fn row_counts(
+pub(crate) fn row_counts<X: Idx>(
     dim: usize,
     colptr: &[u32],
-    rowidx: &[u32],
+    rowidx: &[X],
     parent: &[u32],
     work: &mut [u32],
     lp: &mut [u32],
@@ -139,7 +172,7 @@ pub(crate) fn row_counts(
         work[k] = k as u32;
         let mut cnt = 0u32;
         for &i in &rowidx[colptr[k] as usize..colptr[k + 1] as usize] {
-            let mut i = i as usize;
+            let mut i = i.at();
             while i < k && work[i] != k as u32 {
                 work[i] = k as u32;
                 cnt += 1;
@@ -153,14 +186,14 @@ pub(crate) fn row_counts(
 
 /// Fills `li` with the row patterns of `L` (ascending within each row); `lp` from
 /// [`row_counts`].
-pub(crate) fn row_pattern(
+pub(crate) fn row_pattern<X: Idx, Y: Idx>(
     dim: usize,
     colptr: &[u32],
-    rowidx: &[u32],
+    rowidx: &[X],
     parent: &[u32],
     work: &mut [u32],
     lp: &[u32],
-    li: &mut [u32],
+    li: &mut [Y],
 ) {
     work[..dim].fill(NONE);
     for k in 0..dim {
@@ -168,10 +201,10 @@ pub(crate) fn row_pattern(
         let (a, b) = (lp[k] as usize, lp[k + 1] as usize);
         let mut q = a;
         for &i in &rowidx[colptr[k] as usize..colptr[k + 1] as usize] {
-            let mut i = i as usize;
+            let mut i = i.at();
             while i < k && work[i] != k as u32 && q < b {
                 work[i] = k as u32;
-                li[q] = i as u32;
+                li[q] = Y::of(i);
                 q += 1;
                 i = parent[i] as usize;
             }
@@ -186,16 +219,16 @@ pub(crate) fn row_pattern(
 /// scratch vector of length `dim` and is left zeroed. Returns the number of dynamically
 /// regularised pivots, or `None` if a pivot is not finite.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn factor(
+pub(crate) fn factor<X: Idx>(
     dim: usize,
     kp: &[u32],
-    ki: &[u32],
+    ki: &[X],
     kx: &[f64],
     lp: &[u32],
-    li: &[u32],
+    li: &[X],
     lx: &mut [f64],
     dinv: &mut [f64],
-    perm: &[u32],
+    perm: &[X],
     n: usize,
     eps: f64,
     delta: f64,
@@ -216,7 +249,7 @@ pub(crate) fn factor(
             .iter()
             .zip(&kx[kp[k] as usize..kp[k + 1] as usize])
         {
-            if let Some(t) = y.get_mut(b as usize) {
+            if let Some(t) = y.get_mut(b.at()) {
                 *t += v;
             }
         }
@@ -226,7 +259,7 @@ pub(crate) fn factor(
         let (done, rest) = lx.split_at_mut(a);
         let row = &mut rest[..b - a];
         for (q, &c) in li[a..b].iter().enumerate() {
-            let c = c as usize;
+            let c = c.at();
             let (ca, cb) = (lp[c] as usize, lp[c + 1] as usize);
             let s = y[c] - sparse_dot(&li[ca..cb], &done[ca..cb], y);
             y[c] = s;
@@ -235,9 +268,9 @@ pub(crate) fn factor(
             dk -= s * l;
         }
         for &c in &li[a..b] {
-            y[c as usize] = 0.0;
+            y[c.at()] = 0.0;
         }
-        let sg = if (perm[k] as usize) < n { 1.0 } else { -1.0 };
+        let sg = if perm[k].at() < n { 1.0 } else { -1.0 };
         if !(dk * sg > eps) {
             if !dk.is_finite() {
                 return None;
@@ -251,7 +284,14 @@ pub(crate) fn factor(
 }
 
 /// Solves `L D Lᵀ x = b` in place (permuted order).
-pub(crate) fn solve(dim: usize, lp: &[u32], li: &[u32], lx: &[f64], dinv: &[f64], x: &mut [f64]) {
+pub(crate) fn solve<X: Idx>(
+    dim: usize,
+    lp: &[u32],
+    li: &[X],
+    lx: &[f64],
+    dinv: &[f64],
+    x: &mut [f64],
+) {
     let dim = dim
         .min(x.len())
         .min(dinv.len())
@@ -264,7 +304,7 @@ pub(crate) fn solve(dim: usize, lp: &[u32], li: &[u32], lx: &[f64], dinv: &[f64]
 }
 
 /// `x ← L⁻ᵀ D⁻¹ x`.
-fn backward(dim: usize, lp: &[u32], li: &[u32], lx: &[f64], dinv: &[f64], x: &mut [f64]) {
+fn backward<X: Idx>(dim: usize, lp: &[u32], li: &[X], lx: &[f64], dinv: &[f64], x: &mut [f64]) {
     for (v, d) in x[..dim].iter_mut().zip(&dinv[..dim]) {
         *v *= d;
     }
@@ -272,7 +312,7 @@ fn backward(dim: usize, lp: &[u32], li: &[u32], lx: &[f64], dinv: &[f64], x: &mu
         let (a, b) = (lp[i] as usize, lp[i + 1] as usize);
         let xi = x[i];
         for (&j, &l) in li[a..b].iter().zip(&lx[a..b]) {
-            x[j as usize] -= l * xi;
+            x[j.at()] -= l * xi;
         }
     }
 }
@@ -280,13 +320,13 @@ fn backward(dim: usize, lp: &[u32], li: &[u32], lx: &[f64], dinv: &[f64], x: &mu
 /// Solves `L D Lᵀ x = P b` with `(P b)[k] = b[perm[k]]`: `b` in the original order, `x`
 /// (length `dim`) in the permuted order.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn solve_perm(
+pub(crate) fn solve_perm<X: Idx>(
     dim: usize,
     lp: &[u32],
-    li: &[u32],
+    li: &[X],
     lx: &[f64],
     dinv: &[f64],
-    perm: &[u32],
+    perm: &[X],
     b: &[f64],
     x: &mut [f64],
 ) {
@@ -297,7 +337,7 @@ pub(crate) fn solve_perm(
         .min(lp.len().saturating_sub(1));
     for i in 0..dim {
         let (a, e) = (lp[i] as usize, lp[i + 1] as usize);
-        let bi = b.get(perm[i] as usize).copied().unwrap_or(0.0);
+        let bi = b.get(perm[i].at()).copied().unwrap_or(0.0);
         x[i] = bi - sparse_dot(&li[a..e], &lx[a..e], x);
     }
     backward(dim, lp, li, lx, dinv, x);
@@ -308,13 +348,13 @@ pub(crate) fn solve_perm(
 /// permuted order). Each column gets exactly the operations of [`solve_perm`], so the
 /// results are bit-identical to two calls.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn solve_perm2(
+pub(crate) fn solve_perm2<X: Idx>(
     dim: usize,
     lp: &[u32],
-    li: &[u32],
+    li: &[X],
     lx: &[f64],
     dinv: &[f64],
-    perm: &[u32],
+    perm: &[X],
     b0: &[f64],
     b1: &[f64],
     x: &mut [f64],
@@ -326,7 +366,7 @@ pub(crate) fn solve_perm2(
         .min(lp.len().saturating_sub(1));
     for i in 0..dim {
         let (a, e) = (lp[i] as usize, lp[i + 1] as usize);
-        let p = perm[i] as usize;
+        let p = perm[i].at();
         let bi0 = b0.get(p).copied().unwrap_or(0.0);
         let bi1 = b1.get(p).copied().unwrap_or(0.0);
         let d = sparse_dot2(&li[a..e], &lx[a..e], x);
@@ -339,7 +379,14 @@ pub(crate) fn solve_perm2(
 
 /// [`solve`] for two interleaved right-hand sides (in place, permuted order), bit-identical
 /// per column.
-pub(crate) fn solve2(dim: usize, lp: &[u32], li: &[u32], lx: &[f64], dinv: &[f64], x: &mut [f64]) {
+pub(crate) fn solve2<X: Idx>(
+    dim: usize,
+    lp: &[u32],
+    li: &[X],
+    lx: &[f64],
+    dinv: &[f64],
+    x: &mut [f64],
+) {
     let dim = dim
         .min(x.len() / 2)
         .min(dinv.len())
@@ -355,7 +402,7 @@ pub(crate) fn solve2(dim: usize, lp: &[u32], li: &[u32], lx: &[f64], dinv: &[f64
 }
 
 /// [`backward`] for two interleaved columns.
-fn backward2(dim: usize, lp: &[u32], li: &[u32], lx: &[f64], dinv: &[f64], x: &mut [f64]) {
+fn backward2<X: Idx>(dim: usize, lp: &[u32], li: &[X], lx: &[f64], dinv: &[f64], x: &mut [f64]) {
     for (v, &d) in x[..2 * dim].chunks_exact_mut(2).zip(&dinv[..dim]) {
         v[0] *= d;
         v[1] *= d;
@@ -364,7 +411,7 @@ fn backward2(dim: usize, lp: &[u32], li: &[u32], lx: &[f64], dinv: &[f64], x: &m
         let (a, b) = (lp[i] as usize, lp[i + 1] as usize);
         let xi = at2(x, i);
         for (&j, &l) in li[a..b].iter().zip(&lx[a..b]) {
-            let xj = pair(x, j as usize);
+            let xj = pair(x, j.at());
             xj[0] -= l * xi[0];
             xj[1] -= l * xi[1];
         }
@@ -372,7 +419,14 @@ fn backward2(dim: usize, lp: &[u32], li: &[u32], lx: &[f64], dinv: &[f64], x: &m
 }
 
 /// [`sym_mul`] for two interleaved columns (`y = K x` per column, bit-identical to two calls).
-pub(crate) fn sym_mul2(dim: usize, kp: &[u32], ki: &[u32], kx: &[f64], x: &[f64], y: &mut [f64]) {
+pub(crate) fn sym_mul2<X: Idx>(
+    dim: usize,
+    kp: &[u32],
+    ki: &[X],
+    kx: &[f64],
+    x: &[f64],
+    y: &mut [f64],
+) {
     y[..2 * dim].fill(0.0);
     for j in 0..dim {
         let (a, b) = (kp[j] as usize, kp[j + 1] as usize);
@@ -380,7 +434,7 @@ pub(crate) fn sym_mul2(dim: usize, kp: &[u32], ki: &[u32], kx: &[f64], x: &[f64]
         let mut acc = [0.0f64; 2];
         // Branch-free, as in `sym_mul`.
         for (&i, &v) in ki[a..b].iter().zip(&kx[a..b]) {
-            let i = i as usize;
+            let i = i.at();
             let yi = pair(y, i);
             yi[0] += v * xj[0];
             yi[1] += v * xj[1];
@@ -395,7 +449,14 @@ pub(crate) fn sym_mul2(dim: usize, kp: &[u32], ki: &[u32], kx: &[f64], x: &[f64]
 }
 
 /// `y = K x` for symmetric `K` given by its upper triangle.
-pub(crate) fn sym_mul(dim: usize, kp: &[u32], ki: &[u32], kx: &[f64], x: &[f64], y: &mut [f64]) {
+pub(crate) fn sym_mul<X: Idx>(
+    dim: usize,
+    kp: &[u32],
+    ki: &[X],
+    kx: &[f64],
+    x: &[f64],
+    y: &mut [f64],
+) {
     y[..dim].fill(0.0);
     for j in 0..dim {
         let (a, b) = (kp[j] as usize, kp[j + 1] as usize);
@@ -407,7 +468,7 @@ pub(crate) fn sym_mul(dim: usize, kp: &[u32], ki: &[u32], kx: &[f64], x: &[f64],
         // is still exactly 0 here (earlier columns only reach rows < j), and is then
         // overwritten by 0 + acc, the value `y[j] += acc` gave. Bit-identical.
         for (&i, &v) in ki[a..b].iter().zip(&kx[a..b]) {
-            let i = i as usize;
+            let i = i.at();
             y[i] += v * xj;
             acc += v * x[i];
         }

@@ -105,6 +105,11 @@ const REDUCED_TOL_FEAS: f64 = 1e-4;
 const REDUCED_TOL_INFEAS_ABS: f64 = 5e-12;
 const REDUCED_TOL_INFEAS_REL: f64 = 5e-5;
 
+/// The largest `n + m` the solver takes: its row indices and ordering are stored as `u16`
+/// (a guidance SOCP at K = 50 has n + m = 4171). Larger problems are refused at setup with
+/// [`ProblemError::TooLarge`].
+pub const MAX_DIM: usize = 1 << 16;
+
 /// Doubles needed by a problem with `n` variables, `m` rows, `ncones` cones, `nnz_a` entries
 /// in `A`, `nnz_p` in `P`'s upper triangle, `nnz_kkt` stored entries in the upper KKT
 /// triangle and `nnz_l` entries in `L`.
@@ -158,10 +163,10 @@ const fn fixed_u32(
     nnz_kkt: usize,
 ) -> usize {
     let dim = n + m;
-    // kp: dim+1; ki: nnz_kkt; perm: dim; maps: nnz_a + nnz_p + n + nh; cone table: 3 per
-    // cone. (The elimination tree, markers and cursors of the setup live in its scratch;
-    // the factor's structure follows the fixed part.)
-    (dim + 1) + nnz_kkt + dim + nnz_a + nnz_p + n + nh + 3 * ncones
+    // kp: dim+1; ki: nnz_kkt u16; perm: dim u16; maps: nnz_a + nnz_p + n + nh; cone table:
+    // 3 per cone. (The elimination tree, markers and cursors of the setup live in its
+    // scratch; the factor's structure follows the fixed part.)
+    (dim + 1) + nnz_kkt.div_ceil(2) + dim.div_ceil(2) + nnz_a + nnz_p + n + nh + 3 * ncones
 }
 
 /// Sizes of one set-up problem.
@@ -248,7 +253,7 @@ impl Layout {
         if self.supernodal {
             self.shape().len()
         } else {
-            self.dim + 1 + self.nnz_l
+            self.dim + 1 + self.nnz_l.div_ceil(2)
         }
     }
 
@@ -362,8 +367,10 @@ impl<'a> FWs<'a> {
 /// Views of the integer workspace (persistent part, then `li`).
 struct IWs<'a> {
     kp: &'a mut [u32],
-    ki: &'a mut [u32],
-    perm: &'a mut [u32],
+    /// Row indices of the permuted KKT pattern (`u16`: `n + m ≤ MAX_DIM`).
+    ki: &'a mut [u16],
+    /// The ordering: `perm[k]` is the original index of permuted row `k`.
+    perm: &'a mut [u16],
     map_a: &'a mut [u32],
     map_p: &'a mut [u32],
     map_xdiag: &'a mut [u32],
@@ -380,8 +387,8 @@ impl<'a> IWs<'a> {
         let mut r = buf;
         Self {
             kp: take(&mut r, dim + 1),
-            ki: take(&mut r, l.nnz_k),
-            perm: take(&mut r, dim),
+            ki: narrow(take(&mut r, l.nnz_k.div_ceil(2)), l.nnz_k),
+            perm: narrow(take(&mut r, dim.div_ceil(2)), dim),
             map_a: take(&mut r, l.nnz_a),
             map_p: take(&mut r, l.nnz_p),
             map_xdiag: take(&mut r, n),
@@ -390,6 +397,20 @@ impl<'a> IWs<'a> {
             tail: r,
         }
     }
+}
+
+/// The first `len` entries of `w` viewed as `u16` (two per `u32`; all of them if `w` is
+/// shorter, which the setup's size checks rule out).
+fn narrow(w: &mut [u32], len: usize) -> &mut [u16] {
+    let all: &mut [u16] = bytemuck::cast_slice_mut(w);
+    let len = len.min(all.len());
+    &mut all[..len]
+}
+
+/// [`narrow`] for reading.
+fn narrow_ref(w: &[u32], len: usize) -> &[u16] {
+    let all: &[u16] = bytemuck::cast_slice(w);
+    &all[..len.min(all.len())]
 }
 
 fn cone_at(table: &[u32], k: usize) -> ConeSpan {
@@ -590,6 +611,9 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
         // lives in the float buffer, which holds nothing between solves (every solve loads
         // its data, scaling and iterates afresh), two u32 per f64.
         let dim = lay.dim;
+        if dim > MAX_DIM {
+            return Err(ProblemError::TooLarge { dim, max: MAX_DIM });
+        }
         let scratch_min = dim
             + 1
             + lay.nnz_k
@@ -1019,9 +1043,11 @@ fn build_symbolic(
                 return Err(ProblemError::Backend);
             }
             sn::postorder(dim, parent, w1, w2, w3, post);
-            mdperm.copy_from_slice(iw.perm);
+            for (d, &s) in mdperm.iter_mut().zip(iw.perm.iter()) {
+                *d = u32::from(s);
+            }
             for k in 0..dim {
-                iw.perm[k] = mdperm[post[k] as usize];
+                iw.perm[k] = mdperm[post[k] as usize] as u16;
             }
             permute_pattern(dim, ocol, orow, iw.perm, iperm, next, iw.kp, iw.ki, qmap);
         }
@@ -1029,7 +1055,9 @@ fn build_symbolic(
             sn::analyse(dim, iw.kp, iw.ki, awork, relax).map_err(|_| ProblemError::Backend)?;
         supernodal = analysed.1.flop_width >= relax.min_flop_width;
         if !supernodal && relax.postorder {
-            iw.perm.copy_from_slice(mdperm);
+            for (d, &s) in iw.perm.iter_mut().zip(mdperm.iter()) {
+                *d = s as u16;
+            }
             permute_pattern(dim, ocol, orow, iw.perm, iperm, next, iw.kp, iw.ki, qmap);
         }
     }
@@ -1084,14 +1112,17 @@ fn build_symbolic(
         return Err(ProblemError::Backend);
     }
     let nnz_l = ldl::row_counts(dim, iw.kp, iw.ki, parent, mark, lp);
-    if nnz_l > head.len() {
+    // The pattern of `L` is stored as u16, two per u32.
+    let li_u32 = nnz_l.div_ceil(2);
+    if li_u32 > head.len() {
         return Err(ProblemError::WorkspaceTooSmall {
-            needed: 4 * (fixed + nnz_l + dim + 1),
+            needed: 4 * (fixed + li_u32 + dim + 1),
             available: 4 * (fixed + tl),
         });
     }
-    ldl::row_pattern(dim, iw.kp, iw.ki, parent, mark, lp, &mut head[..nnz_l]);
-    let li = &head[..nnz_l];
+    let li = narrow(&mut head[..li_u32], nnz_l);
+    ldl::row_pattern(dim, iw.kp, iw.ki, parent, mark, lp, li);
+    let li = &*li;
     let (mut flops, mut max_row) = (0usize, 0usize);
     for k in 0..dim {
         let (a, b) = (lp[k] as usize, lp[k + 1] as usize);
@@ -1107,7 +1138,7 @@ fn build_symbolic(
         ..stats
     };
     Ok(Symbolic {
-        tail_peak: nnz_l + dim + 1,
+        tail_peak: li_u32 + dim + 1,
         scratch_peak: scratch_peak.max(2 * dim),
         shape,
         stats,
@@ -1141,11 +1172,11 @@ fn permute_pattern(
     dim: usize,
     ocol: &[u32],
     orow: &[u32],
-    perm: &[u32],
+    perm: &[u16],
     iperm: &mut [u32],
     next: &mut [u32],
     kp: &mut [u32],
-    ki: &mut [u32],
+    ki: &mut [u16],
     qmap: &mut [u32],
 ) {
     for k in 0..dim {
@@ -1171,7 +1202,7 @@ fn permute_pattern(
             let (pi, pj) = (iperm[i], iperm[j]);
             let (r, col) = (pi.min(pj), pi.max(pj) as usize);
             let pos = next[col] as usize;
-            ki[pos] = r;
+            ki[pos] = r as u16;
             qmap[t] = pos as u32;
             next[col] += 1;
         }
@@ -1477,6 +1508,7 @@ impl State<'_, '_> {
             )
         } else {
             let (lp, li) = li.split_at((lay.dim + 1).min(li.len()));
+            let li = narrow_ref(li, lay.nnz_l);
             ldl::factor(
                 lay.dim,
                 iw.kp,
@@ -1935,7 +1967,7 @@ impl State<'_, '_> {
 #[derive(Clone, Copy)]
 enum Fac<'a> {
     /// Scalar factor by rows (`ipm/ldl.rs`).
-    Rows { lp: &'a [u32], li: &'a [u32] },
+    Rows { lp: &'a [u32], li: &'a [u16] },
     /// Supernodal factor (`ipm/sn.rs`).
     Sn(sn::Sn<'a>),
 }
@@ -1946,12 +1978,12 @@ struct Kkt<'a> {
     n: usize,
     reg: f64,
     kp: &'a [u32],
-    ki: &'a [u32],
+    ki: &'a [u16],
     kx: &'a [f64],
     fac: Fac<'a>,
     lx: &'a [f64],
     dinv: &'a [f64],
-    perm: &'a [u32],
+    perm: &'a [u16],
 }
 
 impl<'a> Kkt<'a> {
@@ -1969,7 +2001,10 @@ impl<'a> Kkt<'a> {
                 Fac::Sn(sn::Sn::view(li, &lay.shape()))
             } else {
                 let (lp, li) = li.split_at((lay.dim + 1).min(li.len()));
-                Fac::Rows { lp, li }
+                Fac::Rows {
+                    lp,
+                    li: narrow_ref(li, lay.nnz_l),
+                }
             },
             lx,
             dinv,

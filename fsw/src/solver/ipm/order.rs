@@ -28,11 +28,11 @@ pub(crate) enum OrderError {
 /// `perm[k]` receives the original index eliminated k-th. `work` needs `4·dim + blocks(dim)`
 /// entries plus the adjacency pool (at least `2·nnz + 2·dim`; more avoids compactions and absorbs fill).
 /// Returns the number of `work` entries used at the peak (a pool of that size suffices).
-pub(crate) fn min_degree(
+pub(crate) fn min_degree<X: super::ldl::Idx>(
     dim: usize,
     colptr: &[u32],
     rowidx: &[u32],
-    perm: &mut [u32],
+    perm: &mut [X],
     work: &mut [u32],
 ) -> Result<usize, OrderError> {
     if dim == 0 {
@@ -136,7 +136,7 @@ pub(crate) fn min_degree(
             break;
         }
         blkmin[p / BLOCK] |= DIRTY;
-        perm[step] = p as u32;
+        perm[step] = X::of(p);
         let ph = head[p] as usize;
         let plen = len[p] as usize;
         // Free p's block.

@@ -206,10 +206,10 @@ pub(crate) fn postorder(
 /// On success, `work[..shape.structure_len()]` holds the structure (read it with
 /// [`Sn::view`]); the rest of `work` was scratch. `work` needs the row patterns of `L`
 /// (`nnz_exact`), the structure and `5 dim + 2` more at its peak (`Stats::peak`).
-pub(crate) fn symbolic(
+pub(crate) fn symbolic<X: ldl::Idx>(
     dim: usize,
     kp: &[u32],
-    ki: &[u32],
+    ki: &[X],
     work: &mut [u32],
     relax: Amalgamation,
 ) -> Result<(Shape, Stats), SymError> {
@@ -293,7 +293,7 @@ pub(crate) fn symbolic(
         // Where each KKT entry (row i ≤ column j) goes: row j, column i of L.
         for j in 0..dim {
             for t in kp[j] as usize..kp[j + 1] as usize {
-                let i = ki[t] as usize;
+                let i = ki[t].at();
                 let s = of[i] as usize;
                 let (f, l) = (sup[s] as usize, sup[s + 1] as usize);
                 let k = l - f;
@@ -318,10 +318,10 @@ pub(crate) fn symbolic(
 /// The supernode partition and its sizes without building the structure: the elimination
 /// tree, the column counts (by the row-subtree walk, no row patterns stored) and the
 /// partition of [`symbolic`]. `work` needs `4 dim + 1` entries. `Stats::peak` is that.
-pub(crate) fn analyse(
+pub(crate) fn analyse<X: ldl::Idx>(
     dim: usize,
     kp: &[u32],
-    ki: &[u32],
+    ki: &[X],
     work: &mut [u32],
     relax: Amalgamation,
 ) -> Result<(Shape, Stats), SymError> {
@@ -342,7 +342,7 @@ pub(crate) fn analyse(
         mark[k] = k as u32;
         let mut cnt = 0usize;
         for &i in &ki[kp[k] as usize..kp[k + 1] as usize] {
-            let mut i = i as usize;
+            let mut i = i.at();
             while i < k && mark[i] != k as u32 {
                 mark[i] = k as u32;
                 cc[i] += 1;
@@ -715,13 +715,13 @@ fn off_rows_k<const K: usize>(dg: &[f64], off: &mut [f64]) {
 /// supernode; more lets the updates work on wider blocks). Returns the number of
 /// dynamically regularised pivots, or `None` if a pivot is not finite.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn factor(
+pub(crate) fn factor<X: ldl::Idx>(
     sn: &Sn<'_>,
     scr: &mut Scratch<'_>,
     kx: &[f64],
     lx: &mut [f64],
     dinv: &mut [f64],
-    perm: &[u32],
+    perm: &[X],
     n: usize,
     eps: f64,
     delta: f64,
@@ -827,11 +827,7 @@ pub(crate) fn factor(
                 ps[ro + j] -= v;
             }
             let mut dk = ps[rj + j];
-            let sg = if (perm[f + j] as usize) < n {
-                1.0
-            } else {
-                -1.0
-            };
+            let sg = if perm[f + j].at() < n { 1.0 } else { -1.0 };
             if !(dk * sg > eps) {
                 if !dk.is_finite() {
                     return None;
@@ -1053,16 +1049,16 @@ pub(crate) fn solve(sn: &Sn<'_>, lx: &[f64], dinv: &[f64], x: &mut [f64]) {
 
 /// Solves `L D Lᵀ x = P b` with `(P b)[k] = b[perm[k]]`: `b` in the original order, `x`
 /// (length `dim`) in the permuted order.
-pub(crate) fn solve_perm(
+pub(crate) fn solve_perm<X: ldl::Idx>(
     sn: &Sn<'_>,
     lx: &[f64],
     dinv: &[f64],
-    perm: &[u32],
+    perm: &[X],
     b: &[f64],
     x: &mut [f64],
 ) {
     for (v, &p) in x.iter_mut().zip(perm) {
-        *v = b.get(p as usize).copied().unwrap_or(0.0);
+        *v = b.get(p.at()).copied().unwrap_or(0.0);
     }
     solve(sn, lx, dinv, x);
 }
@@ -1154,17 +1150,17 @@ pub(crate) fn solve2(sn: &Sn<'_>, lx: &[f64], dinv: &[f64], x: &mut [f64]) {
 /// Two right-hand sides at once: [`solve_perm`] for `b0` and `b1` into the interleaved `x`
 /// (length 2 dim), bit-identical per column.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn solve_perm2(
+pub(crate) fn solve_perm2<X: ldl::Idx>(
     sn: &Sn<'_>,
     lx: &[f64],
     dinv: &[f64],
-    perm: &[u32],
+    perm: &[X],
     b0: &[f64],
     b1: &[f64],
     x: &mut [f64],
 ) {
     for (v, &p) in x.chunks_exact_mut(2).zip(perm) {
-        let p = p as usize;
+        let p = p.at();
         v[0] = b0.get(p).copied().unwrap_or(0.0);
         v[1] = b1.get(p).copied().unwrap_or(0.0);
     }

@@ -195,6 +195,53 @@ fn refuses_bad_input_and_small_workspace() {
     assert!(req.f64_len > 0 && req.nnz_l > 0 && req.bytes() <= Small::workspace_bytes());
 }
 
+/// The row indices are stored in 16 bits, so `n + m` above [`MAX_DIM`] is refused at setup
+/// (before any index could wrap), and one at the limit's edge in `n` alone is not refused
+/// for that reason.
+#[test]
+fn refuses_problems_beyond_sixteen_bit_indices() {
+    extern crate std;
+    let n = MAX_DIM; // n + m = MAX_DIM + 1 with one row.
+    let colptr = std::vec![0usize; n + 1];
+    let c = std::vec![1.0; n];
+    let p = ConicProblem {
+        p: None,
+        c: &c,
+        a: CscMatrix {
+            m: 1,
+            n,
+            colptr: &colptr,
+            rowval: &[],
+            nzval: &[],
+        },
+        b: &[1.0],
+        cones: &[Cone::Nonnegative(1)],
+    };
+    let mut solver = Small::new();
+    let (mut x, mut s, mut z) = (std::vec![0.0; n], [0.0; 1], [0.0; 1]);
+    assert_eq!(
+        solver.solve(&p, &mut x, &mut s, &mut z),
+        Err(ProblemError::TooLarge {
+            dim: MAX_DIM + 1,
+            max: MAX_DIM
+        })
+    );
+    // One variable fewer: n + m = MAX_DIM passes the index check and meets the size check.
+    let q = ConicProblem {
+        c: &c[..n - 1],
+        a: CscMatrix {
+            n: n - 1,
+            colptr: &colptr[..n],
+            ..p.a
+        },
+        ..p
+    };
+    assert!(matches!(
+        solver.solve(&q, &mut x[..n - 1], &mut s, &mut z),
+        Err(ProblemError::WorkspaceTooSmall { .. })
+    ));
+}
+
 /// Re-solving with the same pattern reuses the symbolic factorisation and gives the same
 /// answer bit for bit; changing the values changes it.
 #[test]
