@@ -199,11 +199,15 @@ pub enum ProblemError {
         available: usize,
     },
     /// The backend cannot index a KKT system this large (the embedded solver stores its
-    /// row indices in 16 bits: `n + m` at most [`crate::solver::ipm::MAX_DIM`]).
+    /// indices in 16 bits: `n + m` and the stored entries of the KKT matrix's upper triangle
+    /// at most [`crate::solver::ipm::MAX_SIZE`] each).
     TooLarge {
         /// `n + m` of the problem.
         dim: usize,
-        /// The largest `n + m` the backend takes.
+        /// Stored entries of the KKT matrix's upper triangle (`P`, `A`, the diagonal and the
+        /// cone blocks).
+        nnz_kkt: usize,
+        /// The largest of each the backend takes.
         max: usize,
     },
     /// The backend refused the data for a reason of its own.
@@ -234,8 +238,11 @@ impl fmt::Display for ProblemError {
                     "problem needs {needed} workspace units, {available} available"
                 )
             }
-            ProblemError::TooLarge { dim, max } => {
-                write!(f, "n + m = {dim} exceeds the backend's limit of {max}")
+            ProblemError::TooLarge { dim, nnz_kkt, max } => {
+                write!(
+                    f,
+                    "n + m = {dim} and {nnz_kkt} KKT entries: the backend takes at most {max} of each"
+                )
             }
             ProblemError::Backend => write!(f, "the backend refused the problem data"),
         }

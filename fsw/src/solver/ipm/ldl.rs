@@ -377,30 +377,6 @@ pub(crate) fn solve_perm2<X: Idx>(
     backward2(dim, lp, li, lx, dinv, x);
 }
 
-/// [`solve`] for two interleaved right-hand sides (in place, permuted order), bit-identical
-/// per column.
-pub(crate) fn solve2<X: Idx>(
-    dim: usize,
-    lp: &[u32],
-    li: &[X],
-    lx: &[f64],
-    dinv: &[f64],
-    x: &mut [f64],
-) {
-    let dim = dim
-        .min(x.len() / 2)
-        .min(dinv.len())
-        .min(lp.len().saturating_sub(1));
-    for i in 0..dim {
-        let (a, b) = (lp[i] as usize, lp[i + 1] as usize);
-        let d = sparse_dot2(&li[a..b], &lx[a..b], x);
-        let xi = pair(x, i);
-        xi[0] -= d[0];
-        xi[1] -= d[1];
-    }
-    backward2(dim, lp, li, lx, dinv, x);
-}
-
 /// [`backward`] for two interleaved columns.
 fn backward2<X: Idx>(dim: usize, lp: &[u32], li: &[X], lx: &[f64], dinv: &[f64], x: &mut [f64]) {
     for (v, &d) in x[..2 * dim].chunks_exact_mut(2).zip(&dinv[..dim]) {
@@ -415,36 +391,6 @@ fn backward2<X: Idx>(dim: usize, lp: &[u32], li: &[X], lx: &[f64], dinv: &[f64],
             xj[0] -= l * xi[0];
             xj[1] -= l * xi[1];
         }
-    }
-}
-
-/// [`sym_mul`] for two interleaved columns (`y = K x` per column, bit-identical to two calls).
-pub(crate) fn sym_mul2<X: Idx>(
-    dim: usize,
-    kp: &[u32],
-    ki: &[X],
-    kx: &[f64],
-    x: &[f64],
-    y: &mut [f64],
-) {
-    y[..2 * dim].fill(0.0);
-    for j in 0..dim {
-        let (a, b) = (kp[j] as usize, kp[j + 1] as usize);
-        let xj = at2(x, j);
-        let mut acc = [0.0f64; 2];
-        // Branch-free, as in `sym_mul`.
-        for (&i, &v) in ki[a..b].iter().zip(&kx[a..b]) {
-            let i = i.at();
-            let yi = pair(y, i);
-            yi[0] += v * xj[0];
-            yi[1] += v * xj[1];
-            let xi = at2(x, i);
-            acc[0] += v * xi[0];
-            acc[1] += v * xi[1];
-        }
-        let yj = pair(y, j);
-        yj[0] = acc[0] + 0.0;
-        yj[1] = acc[1] + 0.0;
     }
 }
 
@@ -636,21 +582,16 @@ mod tests {
             let (mut y0, mut y1) = (vec![0.0; dim], vec![0.0; dim]);
             sym_mul(dim, &kp, &ki, &kx, &x0, &mut y0);
             sym_mul(dim, &kp, &ki, &kx, &x1, &mut y1);
-            let mut y2 = vec![0.0; 2 * dim];
-            sym_mul2(dim, &kp, &ki, &kx, &x2, &mut y2);
-            for k in 0..dim {
-                assert_eq!(y2[2 * k].to_bits(), y0[k].to_bits(), "case {case}");
-                assert_eq!(y2[2 * k + 1].to_bits(), y1[k].to_bits(), "case {case}");
-            }
             solve(dim, &lp, &li, &lx, &dinv, &mut y0);
             solve(dim, &lp, &li, &lx, &dinv, &mut y1);
-            solve2(dim, &lp, &li, &lx, &dinv, &mut y2);
             for k in 0..dim {
-                assert_eq!(y2[2 * k].to_bits(), y0[k].to_bits(), "case {case}");
-                assert_eq!(y2[2 * k + 1].to_bits(), y1[k].to_bits(), "case {case}");
-                // And the solve is a solve: K x = P b.
+                // And the solve is a solve: (L D Lᵀ)⁻¹ K x = x for both columns.
                 assert!(
                     (x0[k] - y0[k]).abs() < 1e-9 * (1.0 + x0[k].abs()),
+                    "case {case}"
+                );
+                assert!(
+                    (x1[k] - y1[k]).abs() < 1e-9 * (1.0 + x1[k].abs()),
                     "case {case}"
                 );
             }

@@ -105,10 +105,11 @@ const REDUCED_TOL_FEAS: f64 = 1e-4;
 const REDUCED_TOL_INFEAS_ABS: f64 = 5e-12;
 const REDUCED_TOL_INFEAS_REL: f64 = 5e-5;
 
-/// The largest `n + m` the solver takes: its row indices and ordering are stored as `u16`
-/// (a guidance SOCP at K = 50 has n + m = 4171). Larger problems are refused at setup with
-/// [`ProblemError::TooLarge`].
-pub const MAX_DIM: usize = 1 << 16;
+/// The largest `n + m`, and the most stored entries in the upper triangle of the KKT matrix
+/// (`nnz_kkt`), the solver takes: its row indices, ordering and value maps are stored as
+/// `u16` (a guidance SOCP at K = 50 has n + m = 4171 and nnz_kkt = 17 912). Larger
+/// problems are refused at setup with [`ProblemError::TooLarge`].
+pub const MAX_SIZE: usize = u16::MAX as usize;
 
 /// Doubles needed by a problem with `n` variables, `m` rows, `ncones` cones, `nnz_a` entries
 /// in `A`, `nnz_p` in `P`'s upper triangle, `nnz_kkt` stored entries in the upper KKT
@@ -128,7 +129,7 @@ pub const fn workspace_f64_len(
     let _ = nnz_a;
     let scaled = 2 * n + 2 * m + nnz_p;
     // (`t1` lives in the KKT-solve scratch and `tx` in `dx`: never live at the same time.)
-    nnz_kkt + nnz_l + 7 * dim + 4 * n + 9 * m + ncones + scaled
+    nnz_kkt + nnz_l + 6 * dim + 4 * n + 9 * m + ncones + scaled
 }
 
 /// 32-bit integers needed (after setup) by a problem with `nnz_a` entries in `A`, `nnz_p` in
@@ -163,10 +164,18 @@ const fn fixed_u32(
     nnz_kkt: usize,
 ) -> usize {
     let dim = n + m;
-    // kp: dim+1; ki: nnz_kkt u16; perm: dim u16; maps: nnz_a + nnz_p + n + nh; cone table:
-    // 3 per cone. (The elimination tree, markers and cursors of the setup live in its
-    // scratch; the factor's structure follows the fixed part.)
-    (dim + 1) + nnz_kkt.div_ceil(2) + dim.div_ceil(2) + nnz_a + nnz_p + n + nh + 3 * ncones
+    // kp: dim+1; ki: nnz_kkt u16; perm: dim u16; maps: nnz_a + nnz_p + n + nh u16, each
+    // rounded up to whole u32; cone table: 3 per cone. (The elimination tree, markers and
+    // cursors of the setup live in its scratch; the factor's structure follows the fixed
+    // part.)
+    (dim + 1)
+        + nnz_kkt.div_ceil(2)
+        + dim.div_ceil(2)
+        + nnz_a.div_ceil(2)
+        + nnz_p.div_ceil(2)
+        + n.div_ceil(2)
+        + nh.div_ceil(2)
+        + 3 * ncones
 }
 
 /// Sizes of one set-up problem.
@@ -201,7 +210,7 @@ impl Layout {
             self.nnz_l,  // lx
             dim,         // dinv
             dim,         // rhs
-            4 * dim,     // kb
+            3 * dim,     // kb
             n,           // x
             m,           // s
             m,           // z
@@ -278,9 +287,9 @@ struct FWs<'a> {
     lx: &'a mut [f64],
     dinv: &'a mut [f64],
     rhs: &'a mut [f64],
-    /// KKT-solve scratch (4 dim): the factorisation's zeroed accumulator, the single solve's
-    /// solution, residual and candidate, or the two-column solve's interleaved solution and
-    /// residual. Nothing in it lives from one use to the next, so between KKT solves its
+    /// KKT-solve scratch (3 dim): the factorisation's zeroed accumulator, the single solve's
+    /// solution, residual and candidate, or the two-column solve's interleaved solutions.
+    /// Nothing in it lives from one use to the next, so between KKT solves its
     /// first m entries are the cone scratch `t1` (see [`FWs::t1`]).
     kb: &'a mut [f64],
     x: &'a mut [f64],
@@ -367,14 +376,16 @@ impl<'a> FWs<'a> {
 /// Views of the integer workspace (persistent part, then `li`).
 struct IWs<'a> {
     kp: &'a mut [u32],
-    /// Row indices of the permuted KKT pattern (`u16`: `n + m ≤ MAX_DIM`).
+    /// Row indices of the permuted KKT pattern (`u16`: `n + m ≤ MAX_SIZE`).
     ki: &'a mut [u16],
     /// The ordering: `perm[k]` is the original index of permuted row `k`.
     perm: &'a mut [u16],
-    map_a: &'a mut [u32],
-    map_p: &'a mut [u32],
-    map_xdiag: &'a mut [u32],
-    map_h: &'a mut [u32],
+    /// Positions in the KKT values of `A`'s entries, `P`'s, the primal diagonal and the cone
+    /// blocks (`u16`: `nnz_kkt ≤ MAX_SIZE`).
+    map_a: &'a mut [u16],
+    map_p: &'a mut [u16],
+    map_xdiag: &'a mut [u16],
+    map_h: &'a mut [u16],
     cones: &'a mut [u32],
     /// The factor's structure after setup (`lp`, `li` or the supernodal structure and its
     /// scratch); scratch during setup.
@@ -389,10 +400,10 @@ impl<'a> IWs<'a> {
             kp: take(&mut r, dim + 1),
             ki: narrow(take(&mut r, l.nnz_k.div_ceil(2)), l.nnz_k),
             perm: narrow(take(&mut r, dim.div_ceil(2)), dim),
-            map_a: take(&mut r, l.nnz_a),
-            map_p: take(&mut r, l.nnz_p),
-            map_xdiag: take(&mut r, n),
-            map_h: take(&mut r, l.nh),
+            map_a: narrow(take(&mut r, l.nnz_a.div_ceil(2)), l.nnz_a),
+            map_p: narrow(take(&mut r, l.nnz_p.div_ceil(2)), l.nnz_p),
+            map_xdiag: narrow(take(&mut r, n.div_ceil(2)), n),
+            map_h: narrow(take(&mut r, l.nh.div_ceil(2)), l.nh),
             cones: take(&mut r, 3 * l.ncones),
             tail: r,
         }
@@ -611,8 +622,12 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
         // lives in the float buffer, which holds nothing between solves (every solve loads
         // its data, scaling and iterates afresh), two u32 per f64.
         let dim = lay.dim;
-        if dim > MAX_DIM {
-            return Err(ProblemError::TooLarge { dim, max: MAX_DIM });
+        if dim > MAX_SIZE || lay.nnz_k > MAX_SIZE {
+            return Err(ProblemError::TooLarge {
+                dim,
+                nnz_kkt: lay.nnz_k,
+                max: MAX_SIZE,
+            });
         }
         let scratch_min = dim
             + 1
@@ -959,17 +974,17 @@ fn build_symbolic(
                 for k in pm.colptr[j]..pm.colptr[j + 1] {
                     let r = pm.rowval[k];
                     orow[q] = r as u32;
-                    iw.map_p[k] = q as u32;
+                    iw.map_p[k] = q as u16;
                     if r == j {
                         has_diag = true;
-                        iw.map_xdiag[j] = q as u32;
+                        iw.map_xdiag[j] = q as u16;
                     }
                     q += 1;
                 }
             }
             if !has_diag {
                 orow[q] = j as u32;
-                iw.map_xdiag[j] = q as u32;
+                iw.map_xdiag[j] = q as u16;
                 q += 1;
             }
             ocol[j + 1] = q as u32;
@@ -981,20 +996,20 @@ fn build_symbolic(
                 let i = c.start + local;
                 for e in rptr[i] as usize..rptr[i + 1] as usize {
                     orow[q] = rent[2 * e];
-                    iw.map_a[rent[2 * e + 1] as usize] = q as u32;
+                    iw.map_a[rent[2 * e + 1] as usize] = q as u16;
                     q += 1;
                 }
                 match c.kind {
                     Kind::Zero | Kind::Nonneg => {
                         orow[q] = (n + i) as u32;
-                        iw.map_h[h] = q as u32;
+                        iw.map_h[h] = q as u16;
                         h += 1;
                         q += 1;
                     }
                     Kind::Soc => {
                         for r in 0..=local {
                             orow[q] = (n + c.start + r) as u32;
-                            iw.map_h[h] = q as u32;
+                            iw.map_h[h] = q as u16;
                             h += 1;
                             q += 1;
                         }
@@ -1068,7 +1083,7 @@ fn build_symbolic(
         .chain(iw.map_xdiag.iter_mut())
         .chain(iw.map_h.iter_mut())
     {
-        *v = qmap[*v as usize];
+        *v = qmap[*v as usize] as u16;
     }
     // The factor's structure, at the start of the tail (the scratch above is dead now).
     let fixed = lay.fixed_u32();
@@ -2041,15 +2056,6 @@ impl<'a> Kkt<'a> {
         }
     }
 
-    /// [`Self::solve`] of two interleaved columns.
-    fn solve2(&self, x: &mut [f64]) {
-        let (dim, dinv) = (self.dim, self.dinv);
-        match self.fac {
-            Fac::Rows { lp, li } => ldl::solve2(dim, lp, li, self.lx, dinv, x),
-            Fac::Sn(f) => sn::solve2(&f, self.lx, &dinv[..dim], x),
-        }
-    }
-
     /// Sign of the regularisation of permuted row `k` (+1 primal, −1 dual).
     #[inline(always)]
     fn sign(&self, pk: usize) -> f64 {
@@ -2127,14 +2133,17 @@ fn kkt_solve(k: &Kkt<'_>, kb: &mut [f64], rhs: &mut [f64], checked: bool) -> boo
 }
 
 /// [`kkt_solve`] (unchecked rule) of two right-hand sides `rhs0` and `rhs1` with the same
-/// factor, as one two-column block: each entry of `L` and `K` is loaded once for both
-/// columns. When both columns pass the [`IR_SKIP_REL`] test the unrefined solutions are
-/// returned; otherwise every column gets exactly the operations of [`kkt_solve`], so the
-/// solutions are bit-identical to two single solves. `kb` (length ≥ 4 dim) holds the
-/// interleaved solutions and residuals.
+/// factor, as one two-column block: each entry of `L` is loaded once for both columns. When
+/// both columns pass the [`IR_SKIP_REL`] test the unrefined solutions are returned (on the
+/// guidance SOCPs that is every such solve, and 98 % of them over the paper cases' flights);
+/// otherwise each column is solved again by [`kkt_solve`], which gives it exactly the
+/// operations a two-column refinement would, so the solutions are bit-identical to two
+/// single solves either way. `kb` (length ≥ 3 dim, as [`kkt_solve`] needs) holds the
+/// interleaved solutions; a two-column refinement would need a fourth `dim` for the
+/// residuals, and is not worth it for the few solves that refine.
 fn kkt_solve2(k: &Kkt<'_>, kb: &mut [f64], rhs0: &mut [f64], rhs1: &mut [f64]) -> bool {
-    let dim = k.dim.min(rhs0.len()).min(rhs1.len()).min(kb.len() / 4);
-    let (px, pr) = kb[..4 * dim].split_at_mut(2 * dim);
+    let dim = k.dim.min(rhs0.len()).min(rhs1.len()).min(kb.len() / 2);
+    let px = &mut kb[..2 * dim];
     k.solve_perm2(rhs0, rhs1, px);
     let (nb0, nb1) = (norm_inf(rhs0), norm_inf(rhs1));
     let (mut nx0, mut nx1) = (0.0f64, 0.0f64);
@@ -2147,40 +2156,10 @@ fn kkt_solve2(k: &Kkt<'_>, kb: &mut [f64], rhs0: &mut [f64], rhs1: &mut [f64]) -
         unpermute2(k, px, rhs0, rhs1);
         return rhs0.iter().chain(rhs1.iter()).all(|v| v.is_finite());
     }
-    let tol0 = IR_ABSTOL + IR_RELTOL * nb0;
-    let tol1 = IR_ABSTOL + IR_RELTOL * nb1;
-    ldl::sym_mul2(dim, k.kp, k.ki, k.kx, px, pr);
-    let (mut n0, mut n1) = (0.0f64, 0.0f64);
-    for ((p, &pk), sv) in pr
-        .chunks_exact_mut(2)
-        .zip(&k.perm[..dim])
-        .zip(px.chunks_exact(2))
-    {
-        let pk = pk as usize;
-        let sg = k.sign(pk);
-        let kv0 = p[0] - sg * k.reg * sv[0];
-        let kv1 = p[1] - sg * k.reg * sv[1];
-        let r0 = rhs0.get(pk).copied().unwrap_or(0.0) - kv0;
-        let r1 = rhs1.get(pk).copied().unwrap_or(0.0) - kv1;
-        p[0] = r0;
-        p[1] = r1;
-        n0 = n0.max(r0.abs());
-        n1 = n1.max(r1.abs());
-    }
-    let (c0, c1) = (n0 > tol0, n1 > tol1);
-    if c0 || c1 {
-        k.solve2(pr);
-        for (x, e) in px.chunks_exact_mut(2).zip(pr.chunks_exact(2)) {
-            if c0 {
-                x[0] += e[0];
-            }
-            if c1 {
-                x[1] += e[1];
-            }
-        }
-    }
-    unpermute2(k, px, rhs0, rhs1);
-    rhs0.iter().chain(rhs1.iter()).all(|v| v.is_finite())
+    // Both columns, each with its refinement (both solved whatever the first one gives).
+    let ok0 = kkt_solve(k, kb, rhs0, false);
+    let ok1 = kkt_solve(k, kb, rhs1, false);
+    ok0 && ok1
 }
 
 /// Writes the interleaved permuted solutions `px` back to `rhs0` and `rhs1` (original order).

@@ -195,13 +195,14 @@ fn refuses_bad_input_and_small_workspace() {
     assert!(req.f64_len > 0 && req.nnz_l > 0 && req.bytes() <= Small::workspace_bytes());
 }
 
-/// The row indices are stored in 16 bits, so `n + m` above [`MAX_DIM`] is refused at setup
-/// (before any index could wrap), and one at the limit's edge in `n` alone is not refused
-/// for that reason.
+/// Indices and KKT positions are stored in 16 bits, so `n + m` or `nnz_kkt` above
+/// [`MAX_SIZE`] is refused at setup (before any index could wrap); a problem at the limit is
+/// not refused for that reason.
 #[test]
 fn refuses_problems_beyond_sixteen_bit_indices() {
     extern crate std;
-    let n = MAX_DIM; // n + m = MAX_DIM + 1 with one row.
+    use std::vec::Vec;
+    let n = MAX_SIZE; // n + m = MAX_SIZE + 1 with one row; nnz_kkt too (the diagonal).
     let colptr = std::vec![0usize; n + 1];
     let c = std::vec![1.0; n];
     let p = ConicProblem {
@@ -218,15 +219,17 @@ fn refuses_problems_beyond_sixteen_bit_indices() {
         cones: &[Cone::Nonnegative(1)],
     };
     let mut solver = Small::new();
-    let (mut x, mut s, mut z) = (std::vec![0.0; n], [0.0; 1], [0.0; 1]);
+    let (mut x, mut s, mut z) = (std::vec![0.0; n], std::vec![0.0; 300], std::vec![0.0; 300]);
     assert_eq!(
-        solver.solve(&p, &mut x, &mut s, &mut z),
+        solver.solve(&p, &mut x, &mut s[..1], &mut z[..1]),
         Err(ProblemError::TooLarge {
-            dim: MAX_DIM + 1,
-            max: MAX_DIM
+            dim: MAX_SIZE + 1,
+            nnz_kkt: MAX_SIZE + 1,
+            max: MAX_SIZE
         })
     );
-    // One variable fewer: n + m = MAX_DIM passes the index check and meets the size check.
+    // One variable fewer: n + m = nnz_kkt = MAX_SIZE passes the index check and meets the
+    // size check.
     let q = ConicProblem {
         c: &c[..n - 1],
         a: CscMatrix {
@@ -237,9 +240,37 @@ fn refuses_problems_beyond_sixteen_bit_indices() {
         ..p
     };
     assert!(matches!(
-        solver.solve(&q, &mut x[..n - 1], &mut s, &mut z),
+        solver.solve(&q, &mut x[..n - 1], &mut s[..1], &mut z[..1]),
         Err(ProblemError::WorkspaceTooSmall { .. })
     ));
+    // Small but dense: 300 x 300 entries in A, n + m = 600, nnz_kkt = 90 600.
+    let (nd, md) = (300usize, 300usize);
+    let dense_ptr: Vec<usize> = (0..=nd).map(|j| j * md).collect();
+    let dense_rows: Vec<usize> = (0..nd * md).map(|t| t % md).collect();
+    let dense_vals = std::vec![1.0; nd * md];
+    let cones = [Cone::Nonnegative(md)];
+    let b = std::vec![1.0; md];
+    let d = ConicProblem {
+        p: None,
+        c: &c[..nd],
+        a: CscMatrix {
+            m: md,
+            n: nd,
+            colptr: &dense_ptr,
+            rowval: &dense_rows,
+            nzval: &dense_vals,
+        },
+        b: &b,
+        cones: &cones,
+    };
+    assert_eq!(
+        solver.solve(&d, &mut x[..nd], &mut s, &mut z),
+        Err(ProblemError::TooLarge {
+            dim: nd + md,
+            nnz_kkt: nd + md + nd * md,
+            max: MAX_SIZE
+        })
+    );
 }
 
 /// Re-solving with the same pattern reuses the symbolic factorisation and gives the same
