@@ -124,10 +124,10 @@ pub const fn workspace_f64_len(
     nnz_l: usize,
 ) -> usize {
     let dim = n + m;
-    // The equilibrated copy of the data: D, E, P, c, b.
-    // (A is scaled on the fly: `nnz_a` stays in the signature for the family's sake.)
+    // The equilibration: D, E and the scaled P. (`A`, `c` and `b` are scaled on the fly:
+    // `nnz_a` stays in the signature for the family's sake.)
     let _ = nnz_a;
-    let scaled = 2 * n + 2 * m + nnz_p;
+    let scaled = n + m + nnz_p;
     // (`t1` lives in the KKT-solve scratch and `tx` in `dx`: never live at the same time.)
     nnz_kkt + nnz_l + 6 * dim + 4 * n + 9 * m + ncones + scaled
 }
@@ -229,8 +229,6 @@ impl Layout {
             n,           // dsc
             m,           // esc
             self.nnz_p,  // sp
-            n,           // sc
-            m,           // sb
         ]
     }
 
@@ -279,7 +277,7 @@ impl Layout {
     }
 }
 
-const F_SEGMENTS: usize = 25;
+const F_SEGMENTS: usize = 23;
 
 /// Mutable views of the float workspace.
 struct FWs<'a> {
@@ -315,10 +313,6 @@ struct FWs<'a> {
     esc: &'a mut [f64],
     /// Scaled `P` values (`c·D P D`, pattern of `P`).
     sp: &'a mut [f64],
-    /// Scaled cost `c·D q`.
-    sc: &'a mut [f64],
-    /// Scaled right-hand side `E b`.
-    sb: &'a mut [f64],
 }
 
 fn take<'a, T>(rest: &mut &'a mut [T], len: usize) -> &'a mut [T] {
@@ -360,8 +354,6 @@ impl<'a> FWs<'a> {
             dsc: take(&mut r, l[20]),
             esc: take(&mut r, l[21]),
             sp: take(&mut r, l[22]),
-            sc: take(&mut r, l[23]),
-            sb: take(&mut r, l[24]),
         }
     }
 
@@ -732,16 +724,16 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
         let cscale = equilibrate(problem, &lay, &mut fw, &iw);
         let (dsc, esc) = (core::mem::take(&mut fw.dsc), core::mem::take(&mut fw.esc));
         let sp = core::mem::take(&mut fw.sp);
-        let (sc, sb) = (core::mem::take(&mut fw.sc), core::mem::take(&mut fw.sb));
         let scaled = ConicProblem {
             p: problem
                 .p
                 .as_ref()
                 .map(|q| super::CscMatrix { nzval: &*sp, ..*q }),
-            c: &*sc,
-            // A keeps its original values; `E A D` is formed on the fly (see `State::d`).
+            // `c`, `A` and `b` keep their original values; `c·D q`, `E A D` and `E b` are
+            // formed on the fly (`State::sc`, `State::d`, `State::sb`).
+            c: problem.c,
             a: problem.a,
-            b: &*sb,
+            b: problem.b,
             cones: problem.cones,
         };
         let mut st = State {
@@ -1263,7 +1255,8 @@ fn limit_scaling(x: f64) -> f64 {
 /// `D ← D/√‖col‖∞`, `E ← E/√‖row‖∞` over `[P Aᵀ; A 0]` (the row factor averaged within
 /// each second-order cone so that the cone is preserved), cumulative factors kept in
 /// `[EQUIL_MIN, EQUIL_MAX]`. The cost is not scaled (`c = 1`, see the end of the function).
-/// Fills `dsc`, `esc`, `sp`, `sc`, `sb`; uses `tx` and `t1` as scratch. Returns `c`.
+/// Fills `dsc`, `esc`, `sp` (the scaled `c` and `b` are formed on the fly, `State::sc`,
+/// `State::sb`); uses `dx` and `t1` as scratch. Returns `c`.
 fn equilibrate(p: &ConicProblem<'_>, lay: &Layout, fw: &mut FWs<'_>, iw: &IWs<'_>) -> f64 {
     let (n, m) = (lay.n, lay.m);
     fw.dsc.fill(1.0);
@@ -1326,18 +1319,12 @@ fn equilibrate(p: &ConicProblem<'_>, lay: &Layout, fw: &mut FWs<'_>, iw: &IWs<'_
             fw.esc[i] *= ew[i];
         }
     }
-    for j in 0..n {
-        fw.sc[j] = fw.dsc[j] * p.c[j];
-    }
-    for i in 0..m {
-        fw.sb[i] = fw.esc[i] * p.b[i];
-    }
     // No cost scaling (Clarabel divides P and q by max(mean ‖P col‖∞, ‖q‖∞)): measured on the
     // synthetic powered-descent LPs, it made the solve stop at an iterate whose objective
     // is 1.5e-6 from the optimum. The stopping rules still take a cost scale, so it stays
     // a parameter.
     let cscale = 1.0;
-    for v in fw.sp.iter_mut().chain(fw.sc.iter_mut()) {
+    for v in fw.sp.iter_mut() {
         *v *= cscale;
     }
     cscale
@@ -1420,7 +1407,8 @@ struct State<'p, 'd> {
     info: Info,
     /// Current static regularisation.
     reg: f64,
-    /// Column scaling `D` of the equilibration (`pr` is the scaled problem).
+    /// Column scaling `D` of the equilibration (`pr` holds the scaled `P` and the original
+    /// `c`, `A` and `b`).
     d: &'p [f64],
     /// Row scaling `E`.
     e: &'p [f64],
@@ -1435,6 +1423,40 @@ struct State<'p, 'd> {
 }
 
 impl State<'_, '_> {
+    /// Entry `j` of the scaled cost `c·D q`, formed on the fly (the same product as
+    /// [`equilibrate`] used to store: bit-identical).
+    #[inline(always)]
+    fn sc(&self, j: usize) -> f64 {
+        self.d[j] * self.pr.c[j] * self.cscale
+    }
+
+    /// Entry `i` of the scaled right-hand side `E b`, formed on the fly.
+    #[inline(always)]
+    fn sb(&self, i: usize) -> f64 {
+        self.e[i] * self.pr.b[i]
+    }
+
+    /// `(c·D q)ᵀ x`, summed in the order of [`dot`].
+    fn dot_sc(&self, x: &[f64]) -> f64 {
+        let cs = self.cscale;
+        self.d
+            .iter()
+            .zip(self.pr.c)
+            .zip(x)
+            .map(|((d, c), x)| d * c * cs * x)
+            .sum()
+    }
+
+    /// `(E b)ᵀ z`, summed in the order of [`dot`].
+    fn dot_sb(&self, z: &[f64]) -> f64 {
+        self.e
+            .iter()
+            .zip(self.pr.b)
+            .zip(z)
+            .map(|((e, b), z)| e * b * z)
+            .sum()
+    }
+
     fn cones<'t>(&self, table: &'t [u32]) -> impl Iterator<Item = ConeSpan> + 't {
         let nc = self.lay.ncones;
         (0..nc).map(move |k| cone_at(table, k))
@@ -1590,8 +1612,8 @@ impl State<'_, '_> {
         tx.fill(0.0);
         p_mul_add(&pr.p, fw.x, tx);
         let xpx = dot(fw.x, tx);
-        let dot_qx = dot(pr.c, fw.x);
-        let dot_bz = dot(pr.b, fw.z);
+        let dot_qx = self.dot_sc(fw.x);
+        let dot_bz = self.dot_sb(fw.z);
         // rx = Px + Aᵀz + cτ, and the infeasibility residual Aᵀz.
         for i in 0..self.lay.n {
             fw.rx[i] = 0.0;
@@ -1599,7 +1621,7 @@ impl State<'_, '_> {
         at_mul_add(&pr.a, self.d, self.e, fw.z, fw.rx);
         let atz_norm = norm_inf_div(fw.rx, self.d);
         for i in 0..self.lay.n {
-            fw.rx[i] += tx[i] + pr.c[i] * tau;
+            fw.rx[i] += tx[i] + self.sc(i) * tau;
         }
         // rz = Ax + s − bτ; Ax + s norm for the dual infeasibility test.
         for i in 0..self.lay.m {
@@ -1608,7 +1630,7 @@ impl State<'_, '_> {
         a_mul_add(&pr.a, self.d, self.e, fw.x, fw.rz);
         let axs_norm = norm_inf_div(fw.rz, self.e);
         for i in 0..self.lay.m {
-            fw.rz[i] -= pr.b[i] * tau;
+            fw.rz[i] -= self.sb(i) * tau;
         }
         let rtau = dot_qx + dot_bz + kappa + xpx / tau;
 
@@ -1726,11 +1748,11 @@ impl State<'_, '_> {
         let xi_p_x2 = dot(fw.pxi, x2);
         let xi_p_x1 = dot(fw.pxi, x1);
         let xi_p_xi = dot(fw.pxi, fw.x) / tau;
-        let num = -d_tau + d_kappa / tau - dot(pr.c, x2) - dot(pr.b, z2) - 2.0 * xi_p_x2;
+        let num = -d_tau + d_kappa / tau - self.dot_sc(x2) - self.dot_sb(z2) - 2.0 * xi_p_x2;
         // den = cᵀx1 + bᵀz1 − κ/τ + 2ξᵀPx1 − ξᵀPξ. With K [x1; z1] = [−c; b] exactly it equals
         // −(x1 − ξ)ᵀP(x1 − ξ) − z1ᵀWᵀWz1 − κ/τ < 0; when an ill-conditioned KKT solve makes
         // the direct form non-negative, the second form is used instead.
-        let den_direct = dot(pr.c, x1) + dot(pr.b, z1) - kappa / tau + 2.0 * xi_p_x1 - xi_p_xi;
+        let den_direct = self.dot_sc(x1) + self.dot_sb(z1) - kappa / tau + 2.0 * xi_p_x1 - xi_p_xi;
         let den = if den_direct < 0.0 {
             den_direct
         } else {
@@ -1817,9 +1839,11 @@ impl State<'_, '_> {
         }
         // K [x; −s] = [0; b] and K [·; z] = [−c; 0], as one two-column solve.
         fw.rhs[..n].fill(0.0);
-        fw.rhs[n..].copy_from_slice(self.pr.b);
+        for i in 0..m {
+            fw.rhs[n + i] = self.sb(i);
+        }
         for i in 0..n {
-            fw.xz1[i] = -self.pr.c[i];
+            fw.xz1[i] = -self.sc(i);
         }
         fw.xz1[n..].fill(0.0);
         if !Self::kkt_solve2(fw, iw, li, &self.lay, self.reg, self.nreg > 0) {
@@ -1876,9 +1900,11 @@ impl State<'_, '_> {
             // Constant part K [x1; z1] = [−c; b] and the affine step's solve (d_s = λ∘λ,
             // d_κ = τκ), as one two-column solve.
             for i in 0..n {
-                fw.xz1[i] = -self.pr.c[i];
+                fw.xz1[i] = -self.sc(i);
             }
-            fw.xz1[n..].copy_from_slice(self.pr.b);
+            for i in 0..m {
+                fw.xz1[n + i] = self.sb(i);
+            }
             for c in self.cones(iw.cones) {
                 cones::circ(&c, fw.lam, fw.lam, fw.dsv);
             }
