@@ -128,7 +128,7 @@ fn sparse_dot2<X: Idx>(idx: &[X], val: &[f64], y: &[f64]) -> [f64; 2] {
 /// triangular.
 pub(crate) fn etree<X: Idx>(
     dim: usize,
-    colptr: &[u32],
+    colptr: &[X],
     rowidx: &[X],
     work: &mut [u32],
     parent: &mut [u32],
@@ -139,7 +139,7 @@ pub(crate) fn etree<X: Idx>(
     }
     for j in 0..dim {
         work[j] = j as u32;
-        for &i in &rowidx[colptr[j] as usize..colptr[j + 1] as usize] {
+        for &i in &rowidx[colptr[j].at()..colptr[j + 1].at()] {
             let mut i = i.at();
             if i > j {
                 return false;
@@ -160,7 +160,7 @@ pub(crate) fn etree<X: Idx>(
 /// Returns `nnz(L)`.
 pub(crate) fn row_counts<X: Idx>(
     dim: usize,
-    colptr: &[u32],
+    colptr: &[X],
     rowidx: &[X],
     parent: &[u32],
     work: &mut [u32],
@@ -171,7 +171,7 @@ pub(crate) fn row_counts<X: Idx>(
     for k in 0..dim {
         work[k] = k as u32;
         let mut cnt = 0u32;
-        for &i in &rowidx[colptr[k] as usize..colptr[k + 1] as usize] {
+        for &i in &rowidx[colptr[k].at()..colptr[k + 1].at()] {
             let mut i = i.at();
             while i < k && work[i] != k as u32 {
                 work[i] = k as u32;
@@ -188,7 +188,7 @@ pub(crate) fn row_counts<X: Idx>(
 /// [`row_counts`].
 pub(crate) fn row_pattern<X: Idx, Y: Idx>(
     dim: usize,
-    colptr: &[u32],
+    colptr: &[X],
     rowidx: &[X],
     parent: &[u32],
     work: &mut [u32],
@@ -200,7 +200,7 @@ pub(crate) fn row_pattern<X: Idx, Y: Idx>(
         work[k] = k as u32;
         let (a, b) = (lp[k] as usize, lp[k + 1] as usize);
         let mut q = a;
-        for &i in &rowidx[colptr[k] as usize..colptr[k + 1] as usize] {
+        for &i in &rowidx[colptr[k].at()..colptr[k + 1].at()] {
             let mut i = i.at();
             while i < k && work[i] != k as u32 && q < b {
                 work[i] = k as u32;
@@ -221,7 +221,7 @@ pub(crate) fn row_pattern<X: Idx, Y: Idx>(
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn factor<X: Idx>(
     dim: usize,
-    kp: &[u32],
+    kp: &[X],
     ki: &[X],
     kx: &[f64],
     lp: &[u32],
@@ -245,9 +245,9 @@ pub(crate) fn factor<X: Idx>(
         // Column k of the upper triangle into y, the diagonal included (each row index
         // appears once, so y[k] = 0 + K[k, k], the value the pivot starts from; no row
         // of this step reads y[k]). No branch per entry.
-        for (&b, &v) in ki[kp[k] as usize..kp[k + 1] as usize]
+        for (&b, &v) in ki[kp[k].at()..kp[k + 1].at()]
             .iter()
-            .zip(&kx[kp[k] as usize..kp[k + 1] as usize])
+            .zip(&kx[kp[k].at()..kp[k + 1].at()])
         {
             if let Some(t) = y.get_mut(b.at()) {
                 *t += v;
@@ -397,7 +397,7 @@ fn backward2<X: Idx>(dim: usize, lp: &[u32], li: &[X], lx: &[f64], dinv: &[f64],
 /// `y = K x` for symmetric `K` given by its upper triangle.
 pub(crate) fn sym_mul<X: Idx>(
     dim: usize,
-    kp: &[u32],
+    kp: &[X],
     ki: &[X],
     kx: &[f64],
     x: &[f64],
@@ -405,7 +405,7 @@ pub(crate) fn sym_mul<X: Idx>(
 ) {
     y[..dim].fill(0.0);
     for j in 0..dim {
-        let (a, b) = (kp[j] as usize, kp[j + 1] as usize);
+        let (a, b) = (kp[j].at(), kp[j + 1].at());
         let xj = x[j];
         let mut acc = 0.0;
         // No branch on the diagonal (its position in the column is data-dependent, so

@@ -164,11 +164,11 @@ const fn fixed_u32(
     nnz_kkt: usize,
 ) -> usize {
     let dim = n + m;
-    // kp: dim+1; ki: nnz_kkt u16; perm: dim u16; maps: nnz_a + nnz_p + n + nh u16, each
+    // kp: dim+1 u16; ki: nnz_kkt u16; perm: dim u16; maps: nnz_a + nnz_p + n + nh u16, each
     // rounded up to whole u32; cone table: 3 per cone. (The elimination tree, markers and
     // cursors of the setup live in its scratch; the factor's structure follows the fixed
     // part.)
-    (dim + 1)
+    (dim + 1).div_ceil(2)
         + nnz_kkt.div_ceil(2)
         + dim.div_ceil(2)
         + nnz_a.div_ceil(2)
@@ -367,7 +367,8 @@ impl<'a> FWs<'a> {
 
 /// Views of the integer workspace (persistent part, then `li`).
 struct IWs<'a> {
-    kp: &'a mut [u32],
+    /// Column pointers of the permuted KKT pattern (`u16`: `nnz_kkt ≤ MAX_SIZE`).
+    kp: &'a mut [u16],
     /// Row indices of the permuted KKT pattern (`u16`: `n + m ≤ MAX_SIZE`).
     ki: &'a mut [u16],
     /// The ordering: `perm[k]` is the original index of permuted row `k`.
@@ -389,7 +390,7 @@ impl<'a> IWs<'a> {
         let (n, dim) = (l.n, l.dim);
         let mut r = buf;
         Self {
-            kp: take(&mut r, dim + 1),
+            kp: narrow(take(&mut r, (dim + 1).div_ceil(2)), dim + 1),
             ki: narrow(take(&mut r, l.nnz_k.div_ceil(2)), l.nnz_k),
             perm: narrow(take(&mut r, dim.div_ceil(2)), dim),
             map_a: narrow(take(&mut r, l.nnz_a.div_ceil(2)), l.nnz_a),
@@ -1182,7 +1183,7 @@ fn permute_pattern(
     perm: &[u16],
     iperm: &mut [u32],
     next: &mut [u32],
-    kp: &mut [u32],
+    kp: &mut [u16],
     ki: &mut [u16],
     qmap: &mut [u32],
 ) {
@@ -1202,7 +1203,9 @@ fn permute_pattern(
     for j in 0..dim {
         kp[j + 1] += kp[j];
     }
-    next.copy_from_slice(&kp[..dim]);
+    for (c, &p) in next.iter_mut().zip(&kp[..dim]) {
+        *c = u32::from(p);
+    }
     for j in 0..dim {
         for t in ocol[j] as usize..ocol[j + 1] as usize {
             let i = orow[t] as usize;
@@ -2018,7 +2021,7 @@ struct Kkt<'a> {
     dim: usize,
     n: usize,
     reg: f64,
-    kp: &'a [u32],
+    kp: &'a [u16],
     ki: &'a [u16],
     kx: &'a [f64],
     fac: Fac<'a>,

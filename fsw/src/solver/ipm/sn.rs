@@ -208,12 +208,12 @@ pub(crate) fn postorder(
 /// (`nnz_exact`), the structure and `5 dim + 2` more at its peak (`Stats::peak`).
 pub(crate) fn symbolic<X: ldl::Idx>(
     dim: usize,
-    kp: &[u32],
+    kp: &[X],
     ki: &[X],
     work: &mut [u32],
     relax: Amalgamation,
 ) -> Result<(Shape, Stats), SymError> {
-    let nnz_k = kp.get(dim).copied().unwrap_or(0) as usize;
+    let nnz_k = kp.get(dim).map_or(0, |v| v.at());
     let tl = work.len();
     let endlen = 5 * dim + 2;
     if tl < endlen {
@@ -292,7 +292,7 @@ pub(crate) fn symbolic<X: ldl::Idx>(
         }
         // Where each KKT entry (row i ≤ column j) goes: row j, column i of L.
         for j in 0..dim {
-            for t in kp[j] as usize..kp[j + 1] as usize {
+            for t in kp[j].at()..kp[j + 1].at() {
                 let i = ki[t].at();
                 let s = of[i] as usize;
                 let (f, l) = (sup[s] as usize, sup[s + 1] as usize);
@@ -320,12 +320,12 @@ pub(crate) fn symbolic<X: ldl::Idx>(
 /// partition of [`symbolic`]. `work` needs `4 dim + 1` entries. `Stats::peak` is that.
 pub(crate) fn analyse<X: ldl::Idx>(
     dim: usize,
-    kp: &[u32],
+    kp: &[X],
     ki: &[X],
     work: &mut [u32],
     relax: Amalgamation,
 ) -> Result<(Shape, Stats), SymError> {
-    let nnz_k = kp.get(dim).copied().unwrap_or(0) as usize;
+    let nnz_k = kp.get(dim).map_or(0, |v| v.at());
     if work.len() < 4 * dim + 1 {
         return Err(SymError::TooSmall(4 * dim + 1));
     }
@@ -341,7 +341,7 @@ pub(crate) fn analyse<X: ldl::Idx>(
     for k in 0..dim {
         mark[k] = k as u32;
         let mut cnt = 0usize;
-        for &i in &ki[kp[k] as usize..kp[k + 1] as usize] {
+        for &i in &ki[kp[k].at()..kp[k + 1].at()] {
             let mut i = i.at();
             while i < k && mark[i] != k as u32 {
                 mark[i] = k as u32;
