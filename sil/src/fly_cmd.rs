@@ -41,14 +41,14 @@ impl SolverChoice {
     }
 }
 
-/// Workspace of the embedded solver in SIL: doubles. The K = 50 guidance SOCP needs 112 996
-/// (`tools socp --bench`, `requirement()`); this is that plus 10 %. K = 30 needs 67 376.
-pub const EMBEDDED_F: usize = 124_300;
-/// Workspace of the embedded solver in SIL: 32-bit integers. K = 50 guidance needs 51 514
-/// (row indices and the ordering stored as `u16`, two per integer; the setup's scratch lives
-/// in the float buffer, whose 37 329 doubles at K = 50 fit in `EMBEDDED_F`); this is that
-/// plus 10 %. K = 30 needs 30 684.
-pub const EMBEDDED_I: usize = 56_700;
+/// Workspace of the embedded solver in SIL: doubles. The K = 50 guidance SOCP needs 100 483
+/// (`tools socp --bench`, `requirement()`; its setup peaks at 37 329); this is that plus
+/// 10 %. K = 30 needs 59 903.
+pub const EMBEDDED_F: usize = 110_600;
+/// Workspace of the embedded solver in SIL: 32-bit integers. K = 50 guidance needs 40 223
+/// (indices, the ordering and the value maps stored as `u16`, two per integer; the setup's
+/// scratch lives in the float buffer); this is that plus 10 %. K = 30 needs 23 953.
+pub const EMBEDDED_I: usize = 44_300;
 /// The embedded solver as the flight software holds it in SIL.
 pub type EmbeddedSolver = IpmSolver<EMBEDDED_F, EMBEDDED_I>;
 
