@@ -128,9 +128,8 @@ pub const fn workspace_f64_len(
     // `nnz_a` stays in the signature for the family's sake.)
     let _ = nnz_a;
     let scaled = n + m + nnz_p;
-    // (`t1` and `t2` live in the KKT-solve scratch, `tx` and `P ξ` in `dx`: never live at
-    // the same time as their hosts.)
-    nnz_kkt + nnz_l + 6 * dim + 3 * n + 8 * m + ncones + scaled
+    // (`t1` lives in the KKT-solve scratch and `tx` in `dx`: never live at the same time.)
+    nnz_kkt + nnz_l + 6 * dim + 4 * n + 9 * m + ncones + scaled
 }
 
 /// 32-bit integers needed (after setup) by a problem with `nnz_a` entries in `A`, `nnz_p` in
@@ -224,6 +223,8 @@ impl Layout {
             m,           // w
             m,           // lam
             m,           // dsv
+            m,           // t2
+            n,           // pxi
             self.ncones, // eta
             n,           // dsc
             m,           // esc
@@ -276,7 +277,7 @@ impl Layout {
     }
 }
 
-const F_SEGMENTS: usize = 21;
+const F_SEGMENTS: usize = 23;
 
 /// Mutable views of the float workspace.
 struct FWs<'a> {
@@ -303,6 +304,8 @@ struct FWs<'a> {
     w: &'a mut [f64],
     lam: &'a mut [f64],
     dsv: &'a mut [f64],
+    t2: &'a mut [f64],
+    pxi: &'a mut [f64],
     eta: &'a mut [f64],
     /// Ruiz column scaling `D` (x = D x̂).
     dsc: &'a mut [f64],
@@ -345,10 +348,12 @@ impl<'a> FWs<'a> {
             w: take(&mut r, l[14]),
             lam: take(&mut r, l[15]),
             dsv: take(&mut r, l[16]),
-            eta: take(&mut r, l[17]),
-            dsc: take(&mut r, l[18]),
-            esc: take(&mut r, l[19]),
-            sp: take(&mut r, l[20]),
+            t2: take(&mut r, l[17]),
+            pxi: take(&mut r, l[18]),
+            eta: take(&mut r, l[19]),
+            dsc: take(&mut r, l[20]),
+            esc: take(&mut r, l[21]),
+            sp: take(&mut r, l[22]),
         }
     }
 
@@ -357,14 +362,6 @@ impl<'a> FWs<'a> {
     fn t1(kb: &mut [f64], m: usize) -> &mut [f64] {
         let m = m.min(kb.len());
         &mut kb[..m]
-    }
-
-    /// `t1` and the cone scratch `t2`: the first two runs of m entries of `kb` (which holds
-    /// 3 dim ≥ 2m), with the same lifetime rule as [`FWs::t1`].
-    fn t12(kb: &mut [f64], m: usize) -> (&mut [f64], &mut [f64]) {
-        let m = m.min(kb.len() / 2);
-        let (t1, rest) = kb.split_at_mut(m);
-        (t1, &mut rest[..m])
     }
 }
 
@@ -1717,31 +1714,22 @@ impl State<'_, '_> {
         self.newton_finish(fw, iw, d_tau, d_kappa, tau, kappa)
     }
 
-    /// The Newton step's KKT right-hand side into `fw.rhs`, with `t1 = λ \ d_s` and
-    /// `t2 = W t1` in the KKT-solve scratch (see [`State::w_inv_circ`]).
+    /// The Newton step's KKT right-hand side into `fw.rhs` (and `t1 = λ \ d_s`,
+    /// `t2 = W t1`).
     fn newton_rhs(&self, fw: &mut FWs<'_>, iw: &IWs<'_>, eta_r: f64) {
         let (n, m) = (self.lay.n, self.lay.m);
-        self.w_inv_circ(fw, iw);
+        // t1 = λ \ d_s ; t2 = W t1.
+        for (k, c) in self.cones(iw.cones).enumerate() {
+            let t1 = FWs::t1(fw.kb, m);
+            cones::inv_circ(&c, fw.lam, fw.dsv, t1);
+            let e = fw.eta[k];
+            cones::w_mul(&c, fw.w, e, t1, fw.t2, false);
+        }
         for i in 0..n {
             fw.rhs[i] = -eta_r * fw.rx[i];
         }
-        let (_, t2) = FWs::t12(fw.kb, m);
         for i in 0..m {
-            fw.rhs[n + i] = -eta_r * fw.rz[i] + t2[i];
-        }
-    }
-
-    /// `t1 = λ \ d_s` and `t2 = W t1` (d_s in `dsv`) into the first `2m` entries of the
-    /// KKT-solve scratch. The KKT solve overwrites them, so [`Self::newton_finish`] forms
-    /// them again from `λ` and `dsv`, which nothing writes in between: the same operations
-    /// on the same data, so the same values, without a vector of length m kept across the
-    /// solve.
-    fn w_inv_circ(&self, fw: &mut FWs<'_>, iw: &IWs<'_>) {
-        let m = self.lay.m;
-        for (k, c) in self.cones(iw.cones).enumerate() {
-            let (t1, t2) = FWs::t12(fw.kb, m);
-            cones::inv_circ(&c, fw.lam, fw.dsv, t1);
-            cones::w_mul(&c, fw.w, fw.eta[k], t1, t2, false);
+            fw.rhs[n + i] = -eta_r * fw.rz[i] + fw.t2[i];
         }
     }
 
@@ -1759,16 +1747,10 @@ impl State<'_, '_> {
         let (x2, z2) = fw.rhs.split_at(n);
         let (x1, z1) = fw.xz1.split_at(n);
         let pr = self.pr;
-        // ξ = x/τ; P ξ into `dx`, which is free until the step's dx is formed below (the
-        // affine step's dx is dead once its step length is known).
-        fw.dx.fill(0.0);
-        p_mul_add(&pr.p, fw.x, fw.dx);
-        for v in fw.dx.iter_mut() {
-            *v /= tau;
-        }
-        let xi_p_x2 = dot(fw.dx, x2);
-        let xi_p_x1 = dot(fw.dx, x1);
-        let xi_p_xi = dot(fw.dx, fw.x) / tau;
+        // ξ = x/τ; pxi = P ξ (precomputed by the caller).
+        let xi_p_x2 = dot(fw.pxi, x2);
+        let xi_p_x1 = dot(fw.pxi, x1);
+        let xi_p_xi = dot(fw.pxi, fw.x) / tau;
         let num = -d_tau + d_kappa / tau - self.dot_sc(x2) - self.dot_sb(z2) - 2.0 * xi_p_x2;
         // den = cᵀx1 + bᵀz1 − κ/τ + 2ξᵀPx1 − ξᵀPξ. With K [x1; z1] = [−c; b] exactly it equals
         // −(x1 − ξ)ᵀP(x1 − ξ) − z1ᵀWᵀWz1 − κ/τ < 0; when an ill-conditioned KKT solve makes
@@ -1803,15 +1785,12 @@ impl State<'_, '_> {
         for i in 0..m {
             fw.dz[i] = z2[i] + dtau * z1[i];
         }
-        // ds = −W(λ \ d_s) − WᵀW dz, with t2 = W(λ \ d_s) formed again (the KKT solve used
-        // its scratch).
-        self.w_inv_circ(fw, iw);
+        // ds = −W(λ \ d_s) − WᵀW dz.
         for (k, c) in self.cones(iw.cones).enumerate() {
             let e = fw.eta[k];
             cones::h_mul(&c, fw.w, e, fw.dz, fw.ds);
-            let (_, t2) = FWs::t12(fw.kb, m);
             for i in c.rows() {
-                fw.ds[i] = -t2[i] - fw.ds[i];
+                fw.ds[i] = -fw.t2[i] - fw.ds[i];
             }
             if c.kind == Kind::Zero {
                 fw.ds[c.rows()].fill(0.0);
@@ -1937,6 +1916,12 @@ impl State<'_, '_> {
                 status = Some(SolveStatus::NumericalError);
                 break;
             }
+            // P ξ with ξ = x/τ.
+            fw.pxi.fill(0.0);
+            p_mul_add(&self.pr.p, fw.x, fw.pxi);
+            for v in fw.pxi.iter_mut() {
+                *v /= tau;
+            }
             let Some((dtau_a, dkappa_a)) =
                 self.newton_finish(fw, iw, rtau, tau * kappa, tau, kappa)
             else {
@@ -1950,12 +1935,12 @@ impl State<'_, '_> {
             // Combined: d_s = λ∘λ + (W⁻¹Δs_a)∘(WΔz_a)·corr − σμe.
             for (k, c) in self.cones(iw.cones).enumerate() {
                 let e = fw.eta[k];
-                let (t1, t2) = FWs::t12(fw.kb, m);
+                let t1 = FWs::t1(fw.kb, m);
                 cones::w_mul(&c, fw.w, e, fw.ds, t1, true);
-                cones::w_mul(&c, fw.w, e, fw.dz, t2, false);
+                cones::w_mul(&c, fw.w, e, fw.dz, fw.t2, false);
                 // t1 ∘ t2 into ds (ds is free now), then assemble. `dsv` still holds the
                 // affine step's λ∘λ (nothing since has written it).
-                cones::circ(&c, t1, t2, fw.ds);
+                cones::circ(&c, t1, fw.t2, fw.ds);
                 for i in c.rows() {
                     fw.dsv[i] += corr * fw.ds[i];
                 }
