@@ -128,8 +128,9 @@ pub const fn workspace_f64_len(
     // `nnz_a` stays in the signature for the family's sake.)
     let _ = nnz_a;
     let scaled = n + m + nnz_p;
-    // (`t1` lives in the KKT-solve scratch and `tx` in `dx`: never live at the same time.)
-    nnz_kkt + nnz_l + 6 * dim + 4 * n + 9 * m + ncones + scaled
+    // (`t1` lives in the KKT-solve scratch, `tx` and `P ξ` in `dx`, `t2` in `ds`: never
+    // live at the same time as their hosts.)
+    nnz_kkt + nnz_l + 6 * dim + 3 * n + 8 * m + ncones + scaled
 }
 
 /// 32-bit integers needed (after setup) by a problem with `nnz_a` entries in `A`, `nnz_p` in
@@ -223,8 +224,6 @@ impl Layout {
             m,           // w
             m,           // lam
             m,           // dsv
-            m,           // t2
-            n,           // pxi
             self.ncones, // eta
             n,           // dsc
             m,           // esc
@@ -277,7 +276,7 @@ impl Layout {
     }
 }
 
-const F_SEGMENTS: usize = 23;
+const F_SEGMENTS: usize = 21;
 
 /// Mutable views of the float workspace.
 struct FWs<'a> {
@@ -304,8 +303,6 @@ struct FWs<'a> {
     w: &'a mut [f64],
     lam: &'a mut [f64],
     dsv: &'a mut [f64],
-    t2: &'a mut [f64],
-    pxi: &'a mut [f64],
     eta: &'a mut [f64],
     /// Ruiz column scaling `D` (x = D x̂).
     dsc: &'a mut [f64],
@@ -348,12 +345,10 @@ impl<'a> FWs<'a> {
             w: take(&mut r, l[14]),
             lam: take(&mut r, l[15]),
             dsv: take(&mut r, l[16]),
-            t2: take(&mut r, l[17]),
-            pxi: take(&mut r, l[18]),
-            eta: take(&mut r, l[19]),
-            dsc: take(&mut r, l[20]),
-            esc: take(&mut r, l[21]),
-            sp: take(&mut r, l[22]),
+            eta: take(&mut r, l[17]),
+            dsc: take(&mut r, l[18]),
+            esc: take(&mut r, l[19]),
+            sp: take(&mut r, l[20]),
         }
     }
 
@@ -362,6 +357,14 @@ impl<'a> FWs<'a> {
     fn t1(kb: &mut [f64], m: usize) -> &mut [f64] {
         let m = m.min(kb.len());
         &mut kb[..m]
+    }
+
+    /// `t1` and a second cone scratch `t2`: the first two runs of m entries of `kb` (which
+    /// holds 3 dim ≥ 2m), with the same lifetime rule as [`FWs::t1`].
+    fn t12(kb: &mut [f64], m: usize) -> (&mut [f64], &mut [f64]) {
+        let m = m.min(kb.len() / 2);
+        let (t1, rest) = kb.split_at_mut(m);
+        (t1, &mut rest[..m])
     }
 }
 
@@ -731,7 +734,7 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
                 .as_ref()
                 .map(|q| super::CscMatrix { nzval: &*sp, ..*q }),
             // `c`, `A` and `b` keep their original values; `c·D q`, `E A D` and `E b` are
-            // formed on the fly (`State::sc`, `State::d`, `State::sb`).
+            // formed on the fly (`State::put_neg_sc`, `State::d`, `State::put_sb`).
             c: problem.c,
             a: problem.a,
             b: problem.b,
@@ -1237,6 +1240,14 @@ fn norm_inf_div(a: &[f64], w: &[f64]) -> f64 {
     a.iter().zip(w).fold(0.0, |m, (v, s)| m.max((v / s).abs()))
 }
 
+/// The cost scale `c` of the equilibration. Clarabel divides P and q by
+/// max(mean ‖P col‖∞, ‖q‖∞); measured on the synthetic powered-descent LPs, that made the
+/// solve stop at an iterate whose objective is 1.5e-6 from the optimum, so the cost is not
+/// scaled. The stopping rules still take a cost scale, so it stays a parameter; being a
+/// constant, the products with it in the scaled cost formed on the fly (`State::put_neg_sc`) fold
+/// away.
+const COST_SCALE: f64 = 1.0;
+
 /// Ruiz equilibration bounds and passes (Clarabel's defaults).
 const EQUIL_MIN: f64 = 1e-4;
 const EQUIL_MAX: f64 = 1e4;
@@ -1258,8 +1269,8 @@ fn limit_scaling(x: f64) -> f64 {
 /// `D ← D/√‖col‖∞`, `E ← E/√‖row‖∞` over `[P Aᵀ; A 0]` (the row factor averaged within
 /// each second-order cone so that the cone is preserved), cumulative factors kept in
 /// `[EQUIL_MIN, EQUIL_MAX]`. The cost is not scaled (`c = 1`, see the end of the function).
-/// Fills `dsc`, `esc`, `sp` (the scaled `c` and `b` are formed on the fly, `State::sc`,
-/// `State::sb`); uses `dx` and `t1` as scratch. Returns `c`.
+/// Fills `dsc`, `esc`, `sp` (the scaled `c` and `b` are formed on the fly,
+/// `State::put_neg_sc`, `State::put_sb`); uses `dx` and `t1` as scratch. Returns `c`.
 fn equilibrate(p: &ConicProblem<'_>, lay: &Layout, fw: &mut FWs<'_>, iw: &IWs<'_>) -> f64 {
     let (n, m) = (lay.n, lay.m);
     fw.dsc.fill(1.0);
@@ -1322,11 +1333,8 @@ fn equilibrate(p: &ConicProblem<'_>, lay: &Layout, fw: &mut FWs<'_>, iw: &IWs<'_
             fw.esc[i] *= ew[i];
         }
     }
-    // No cost scaling (Clarabel divides P and q by max(mean ‖P col‖∞, ‖q‖∞)): measured on the
-    // synthetic powered-descent LPs, it made the solve stop at an iterate whose objective
-    // is 1.5e-6 from the optimum. The stopping rules still take a cost scale, so it stays
-    // a parameter.
-    let cscale = 1.0;
+    // No cost scaling (see [`COST_SCALE`]).
+    let cscale = COST_SCALE;
     for v in fw.sp.iter_mut() {
         *v *= cscale;
     }
@@ -1426,22 +1434,24 @@ struct State<'p, 'd> {
 }
 
 impl State<'_, '_> {
-    /// Entry `j` of the scaled cost `c·D q`, formed on the fly (the same product as
+    /// `out = −c·D q`, the scaled cost formed on the fly (`(d_j q_j) c`, the product
     /// [`equilibrate`] used to store: bit-identical).
-    #[inline(always)]
-    fn sc(&self, j: usize) -> f64 {
-        self.d[j] * self.pr.c[j] * self.cscale
+    fn put_neg_sc(&self, out: &mut [f64]) {
+        for ((o, &d), &c) in out.iter_mut().zip(self.d).zip(self.pr.c) {
+            *o = -(d * c * COST_SCALE);
+        }
     }
 
-    /// Entry `i` of the scaled right-hand side `E b`, formed on the fly.
-    #[inline(always)]
-    fn sb(&self, i: usize) -> f64 {
-        self.e[i] * self.pr.b[i]
+    /// `out = E b`, the scaled right-hand side formed on the fly.
+    fn put_sb(&self, out: &mut [f64]) {
+        for ((o, &e), &b) in out.iter_mut().zip(self.e).zip(self.pr.b) {
+            *o = e * b;
+        }
     }
 
     /// `(c·D q)ᵀ x`, summed in the order of [`dot`].
     fn dot_sc(&self, x: &[f64]) -> f64 {
-        let cs = self.cscale;
+        let cs = COST_SCALE;
         self.d
             .iter()
             .zip(self.pr.c)
@@ -1623,8 +1633,9 @@ impl State<'_, '_> {
         }
         at_mul_add(&pr.a, self.d, self.e, fw.z, fw.rx);
         let atz_norm = norm_inf_div(fw.rx, self.d);
-        for i in 0..self.lay.n {
-            fw.rx[i] += tx[i] + self.sc(i) * tau;
+        for (((r, &t), &d), &c) in fw.rx.iter_mut().zip(tx.iter()).zip(self.d).zip(pr.c) {
+            // tx + (c·D q)_i τ, the scaled cost formed as in `State::put_neg_sc`.
+            *r += t + d * c * COST_SCALE * tau;
         }
         // rz = Ax + s − bτ; Ax + s norm for the dual infeasibility test.
         for i in 0..self.lay.m {
@@ -1632,8 +1643,8 @@ impl State<'_, '_> {
         }
         a_mul_add(&pr.a, self.d, self.e, fw.x, fw.rz);
         let axs_norm = norm_inf_div(fw.rz, self.e);
-        for i in 0..self.lay.m {
-            fw.rz[i] -= self.sb(i) * tau;
+        for ((r, &e), &b) in fw.rz.iter_mut().zip(self.e).zip(pr.b) {
+            *r -= e * b * tau;
         }
         let rtau = dot_qx + dot_bz + kappa + xpx / tau;
 
@@ -1715,21 +1726,23 @@ impl State<'_, '_> {
     }
 
     /// The Newton step's KKT right-hand side into `fw.rhs` (and `t1 = λ \ d_s`,
-    /// `t2 = W t1`).
+    /// `t2 = W t1`). `t2` is kept in `ds` until [`Self::newton_finish`] turns it into the
+    /// step's `ds`: nothing reads the previous `ds` after the step length and the
+    /// corrector's right-hand side, so it needs no vector of its own.
     fn newton_rhs(&self, fw: &mut FWs<'_>, iw: &IWs<'_>, eta_r: f64) {
         let (n, m) = (self.lay.n, self.lay.m);
-        // t1 = λ \ d_s ; t2 = W t1.
+        // t1 = λ \ d_s ; t2 = W t1 (into ds).
         for (k, c) in self.cones(iw.cones).enumerate() {
             let t1 = FWs::t1(fw.kb, m);
             cones::inv_circ(&c, fw.lam, fw.dsv, t1);
             let e = fw.eta[k];
-            cones::w_mul(&c, fw.w, e, t1, fw.t2, false);
+            cones::w_mul(&c, fw.w, e, t1, fw.ds, false);
         }
         for i in 0..n {
             fw.rhs[i] = -eta_r * fw.rx[i];
         }
         for i in 0..m {
-            fw.rhs[n + i] = -eta_r * fw.rz[i] + fw.t2[i];
+            fw.rhs[n + i] = -eta_r * fw.rz[i] + fw.ds[i];
         }
     }
 
@@ -1747,10 +1760,16 @@ impl State<'_, '_> {
         let (x2, z2) = fw.rhs.split_at(n);
         let (x1, z1) = fw.xz1.split_at(n);
         let pr = self.pr;
-        // ξ = x/τ; pxi = P ξ (precomputed by the caller).
-        let xi_p_x2 = dot(fw.pxi, x2);
-        let xi_p_x1 = dot(fw.pxi, x1);
-        let xi_p_xi = dot(fw.pxi, fw.x) / tau;
+        // ξ = x/τ; P ξ into `dx`, which is free until the step's dx is formed below (the
+        // affine step's dx is dead once its step length is known).
+        fw.dx.fill(0.0);
+        p_mul_add(&pr.p, fw.x, fw.dx);
+        for v in fw.dx.iter_mut() {
+            *v /= tau;
+        }
+        let xi_p_x2 = dot(fw.dx, x2);
+        let xi_p_x1 = dot(fw.dx, x1);
+        let xi_p_xi = dot(fw.dx, fw.x) / tau;
         let num = -d_tau + d_kappa / tau - self.dot_sc(x2) - self.dot_sb(z2) - 2.0 * xi_p_x2;
         // den = cᵀx1 + bᵀz1 − κ/τ + 2ξᵀPx1 − ξᵀPξ. With K [x1; z1] = [−c; b] exactly it equals
         // −(x1 − ξ)ᵀP(x1 − ξ) − z1ᵀWᵀWz1 − κ/τ < 0; when an ill-conditioned KKT solve makes
@@ -1785,12 +1804,14 @@ impl State<'_, '_> {
         for i in 0..m {
             fw.dz[i] = z2[i] + dtau * z1[i];
         }
-        // ds = −W(λ \ d_s) − WᵀW dz.
+        // ds = −W(λ \ d_s) − WᵀW dz, with t2 = W(λ \ d_s) in ds (`newton_rhs`) and WᵀW dz
+        // in the cone scratch.
         for (k, c) in self.cones(iw.cones).enumerate() {
             let e = fw.eta[k];
-            cones::h_mul(&c, fw.w, e, fw.dz, fw.ds);
+            let h = FWs::t1(fw.kb, m);
+            cones::h_mul(&c, fw.w, e, fw.dz, h);
             for i in c.rows() {
-                fw.ds[i] = -fw.t2[i] - fw.ds[i];
+                fw.ds[i] = -fw.ds[i] - h[i];
             }
             if c.kind == Kind::Zero {
                 fw.ds[c.rows()].fill(0.0);
@@ -1842,12 +1863,8 @@ impl State<'_, '_> {
         }
         // K [x; −s] = [0; b] and K [·; z] = [−c; 0], as one two-column solve.
         fw.rhs[..n].fill(0.0);
-        for i in 0..m {
-            fw.rhs[n + i] = self.sb(i);
-        }
-        for i in 0..n {
-            fw.xz1[i] = -self.sc(i);
-        }
+        self.put_sb(&mut fw.rhs[n..]);
+        self.put_neg_sc(&mut fw.xz1[..n]);
         fw.xz1[n..].fill(0.0);
         if !Self::kkt_solve2(fw, iw, li, &self.lay, self.reg, self.nreg > 0) {
             return fail(0, 1.0);
@@ -1902,12 +1919,9 @@ impl State<'_, '_> {
             }
             // Constant part K [x1; z1] = [−c; b] and the affine step's solve (d_s = λ∘λ,
             // d_κ = τκ), as one two-column solve.
-            for i in 0..n {
-                fw.xz1[i] = -self.sc(i);
-            }
-            for i in 0..m {
-                fw.xz1[n + i] = self.sb(i);
-            }
+            let (x1, z1) = fw.xz1.split_at_mut(n);
+            self.put_neg_sc(x1);
+            self.put_sb(z1);
             for c in self.cones(iw.cones) {
                 cones::circ(&c, fw.lam, fw.lam, fw.dsv);
             }
@@ -1915,12 +1929,6 @@ impl State<'_, '_> {
             if !Self::kkt_solve2(fw, iw, li, &self.lay, self.reg, self.nreg > 0) {
                 status = Some(SolveStatus::NumericalError);
                 break;
-            }
-            // P ξ with ξ = x/τ.
-            fw.pxi.fill(0.0);
-            p_mul_add(&self.pr.p, fw.x, fw.pxi);
-            for v in fw.pxi.iter_mut() {
-                *v /= tau;
             }
             let Some((dtau_a, dkappa_a)) =
                 self.newton_finish(fw, iw, rtau, tau * kappa, tau, kappa)
@@ -1935,12 +1943,12 @@ impl State<'_, '_> {
             // Combined: d_s = λ∘λ + (W⁻¹Δs_a)∘(WΔz_a)·corr − σμe.
             for (k, c) in self.cones(iw.cones).enumerate() {
                 let e = fw.eta[k];
-                let t1 = FWs::t1(fw.kb, m);
+                let (t1, t2) = FWs::t12(fw.kb, m);
                 cones::w_mul(&c, fw.w, e, fw.ds, t1, true);
-                cones::w_mul(&c, fw.w, e, fw.dz, fw.t2, false);
+                cones::w_mul(&c, fw.w, e, fw.dz, t2, false);
                 // t1 ∘ t2 into ds (ds is free now), then assemble. `dsv` still holds the
                 // affine step's λ∘λ (nothing since has written it).
-                cones::circ(&c, t1, fw.t2, fw.ds);
+                cones::circ(&c, t1, t2, fw.ds);
                 for i in c.rows() {
                     fw.dsv[i] += corr * fw.ds[i];
                 }
