@@ -31,7 +31,10 @@
 //! [`workspace_u32_len`] give them as `const fn`s once `nnz(L)` is known (for example from
 //! `tools socp`). The setup's scratch (pattern copies, the ordering's elimination graph)
 //! borrows the float array, which holds nothing between solves, so the integer array needs
-//! only the fixed part and the factor's structure.
+//! only the fixed part and the factor's structure. Row indices, the ordering, the KKT
+//! pattern and the value maps are stored as `u16`, two per integer, so `n + m` and the
+//! stored KKT entries are limited to [`MAX_SIZE`] (a larger problem is refused with
+//! [`ProblemError::TooLarge`]).
 //!
 //! ## Usage
 //! ```
