@@ -47,6 +47,56 @@ fn write_then_solve_both_backends() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A problem beyond the embedded solver's 16-bit indices (n + m > 65 535): `--solver
+/// embedded` exits with the refusal and its sizes, `--solver both` still reports Clarabel's
+/// solve and says why the embedded run is missing.
+#[test]
+fn both_reports_clarabel_when_the_embedded_solver_refuses() {
+    let dir = std::env::temp_dir().join(format!("rlv_socp_big_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("big.cbf");
+    // min x0 s.t. x0 - 1 >= 0, with 70 000 free variables: optimum 1.
+    let n = 70_000;
+    std::fs::write(
+        &file,
+        format!(
+            "VER\n3\nOBJSENSE\nMIN\nVAR\n{n} 1\nF {n}\nCON\n1 1\nL+ 1\n\
+             OBJACOORD\n1\n0 1.0\nACOORD\n1\n0 0 1.0\nBCOORD\n1\n0 -1.0\n"
+        ),
+    )
+    .unwrap();
+    let out = tools()
+        .args(["socp", "--solver", "embedded", "--cbf"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("70001") && err.contains("65535"), "{err}");
+    let out = tools()
+        .args(["socp", "--solver", "both", "--json", "--cbf"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 1);
+    assert_eq!(runs[0]["solver"], "clarabel");
+    assert_eq!(runs[0]["status"], "Solved");
+    assert!((runs[0]["objective"].as_f64().unwrap() - 1.0).abs() < 1e-6);
+    assert!(v["relative_objective_difference"].is_null());
+    assert!(
+        v["embedded_refused"].as_str().unwrap().contains("65535"),
+        "{v}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn malformed_cbf_reports_line() {
     let dir = std::env::temp_dir().join(format!("rlv_socp_bad_{}", std::process::id()));

@@ -185,12 +185,17 @@ pub fn run(args: &SocpArgs) -> Result<()> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     let p = cbf::parse(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    let runs: Vec<Run> = match args.solver {
-        Which::Both => vec![
-            solve_with(Which::Embedded, &p)?.0,
-            solve_with(Which::Clarabel, &p)?.0,
-        ],
-        w => vec![solve_with(w, &p)?.0],
+    // With `both`, a problem the embedded solver refuses (too large for its workspace or
+    // its 16-bit indices) is still solved by Clarabel, and the refusal is reported.
+    let (runs, embedded_refused): (Vec<Run>, Option<String>) = match args.solver {
+        Which::Both => match solve_with(Which::Embedded, &p) {
+            Ok((emb, _)) => (vec![emb, solve_with(Which::Clarabel, &p)?.0], None),
+            Err(e) => (
+                vec![solve_with(Which::Clarabel, &p)?.0],
+                Some(e.to_string()),
+            ),
+        },
+        w => (vec![solve_with(w, &p)?.0], None),
     };
     let rel = (runs.len() == 2).then(|| rel_diff(runs[0].objective, runs[1].objective));
     if args.json {
@@ -201,6 +206,8 @@ pub fn run(args: &SocpArgs) -> Result<()> {
             m: usize,
             runs: &'a [Run],
             relative_objective_difference: Option<f64>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            embedded_refused: Option<&'a str>,
         }
         let o = Out {
             file: path.display().to_string(),
@@ -208,6 +215,7 @@ pub fn run(args: &SocpArgs) -> Result<()> {
             m: p.m,
             runs: &runs,
             relative_objective_difference: rel,
+            embedded_refused: embedded_refused.as_deref(),
         };
         println!("{}", serde_json::to_string_pretty(&o)?);
     } else {
@@ -238,6 +246,9 @@ pub fn run(args: &SocpArgs) -> Result<()> {
         }
         if let Some(d) = rel {
             println!("relative objective difference: {d:.3e}");
+        }
+        if let Some(why) = &embedded_refused {
+            println!("{why}");
         }
     }
     Ok(())
