@@ -9,6 +9,21 @@ fn tools() -> Command {
     Command::new(env!("CARGO_BIN_EXE_tools"))
 }
 
+/// `tools socp --solver both --json --cbf FILE`, which must succeed; its JSON report.
+fn solve_both_json(file: &std::path::Path) -> serde_json::Value {
+    let out = tools()
+        .args(["socp", "--solver", "both", "--json", "--cbf"])
+        .arg(file)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 #[test]
 fn write_then_solve_both_backends() {
     let dir = std::env::temp_dir().join(format!("rlv_socp_cli_{}", std::process::id()));
@@ -24,17 +39,7 @@ fn write_then_solve_both_backends() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let out = tools()
-        .args(["socp", "--solver", "both", "--json", "--cbf"])
-        .arg(&file)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = solve_both_json(&file);
     let runs = v["runs"].as_array().unwrap();
     assert_eq!(runs.len(), 2);
     assert_eq!(runs[0]["solver"], "embedded");
@@ -73,17 +78,7 @@ fn both_reports_clarabel_when_the_embedded_solver_refuses() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("70001") && err.contains("65535"), "{err}");
-    let out = tools()
-        .args(["socp", "--solver", "both", "--json", "--cbf"])
-        .arg(&file)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = solve_both_json(&file);
     let runs = v["runs"].as_array().unwrap();
     assert_eq!(runs.len(), 1);
     assert_eq!(runs[0]["solver"], "clarabel");

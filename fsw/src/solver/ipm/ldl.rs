@@ -27,27 +27,22 @@ pub(crate) trait Idx: Copy + Ord {
     fn of(v: usize) -> Self;
 }
 
-impl Idx for u16 {
-    #[inline(always)]
-    fn at(self) -> usize {
-        self as usize
-    }
-    #[inline(always)]
-    fn of(v: usize) -> Self {
-        v as u16
-    }
+macro_rules! impl_idx {
+    ($($t:ty),*) => {$(
+        impl Idx for $t {
+            #[inline(always)]
+            fn at(self) -> usize {
+                self as usize
+            }
+            #[inline(always)]
+            fn of(v: usize) -> Self {
+                v as $t
+            }
+        }
+    )*};
 }
 
-impl Idx for u32 {
-    #[inline(always)]
-    fn at(self) -> usize {
-        self as usize
-    }
-    #[inline(always)]
-    fn of(v: usize) -> Self {
-        v as u32
-    }
-}
+impl_idx!(u16, u32);
 
 /// `Σ_t val[t] · y[idx[t]]` with four independent accumulators (the sums of the factor and
 /// the forward solve are short and latency-bound with one). Fixed order, so deterministic.
