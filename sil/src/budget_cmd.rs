@@ -69,10 +69,12 @@ pub fn measure() -> anyhow::Result<BudgetReport> {
     put("bus_receiver", size_of::<fsw::bus::Receiver>());
 
     // The solver workspace the nominal guidance problem needs (one cold call) at K = 30 (the
-    // default) and K = 50 (issue 9 reports both).
+    // default), K = 50 (issue 9 reports both) and the planner's largest node count, which the
+    // SIL workspace is sized for.
     for (key, nodes) in [
         ("solver_workspace_needed_k30", 30),
         ("solver_workspace_needed_k50", 50),
+        ("solver_workspace_needed_k64", fsw::traj::MAX_NODES),
     ] {
         let sc = load_scenario(None, &[format!("guidance.nodes={nodes}")])?;
         let flight = from_scenario(&sc)?;

@@ -41,14 +41,16 @@ impl SolverChoice {
     }
 }
 
-/// Workspace of the embedded solver in SIL: doubles. The K = 50 guidance SOCP needs 100 483
-/// (`tools socp --bench`, `requirement()`; its setup peaks at 37 329); this is that plus
-/// 10 %. K = 30 needs 59 903.
-pub const EMBEDDED_F: usize = 110_600;
-/// Workspace of the embedded solver in SIL: 32-bit integers. K = 50 guidance needs 40 223
+/// Workspace of the embedded solver in SIL: doubles. Sized for the planner's largest node
+/// count (`fsw::traj::MAX_NODES` = 64), whose guidance SOCP needs 128 889 (`requirement()`;
+/// its setup peaks at 47 880), plus 10 %, so every `guidance.nodes` a scenario may set fits.
+/// K = 50 needs 100 483, K = 30 59 903.
+pub const EMBEDDED_F: usize = 141_800;
+/// Workspace of the embedded solver in SIL: 32-bit integers. K = 64 guidance needs 51 612
 /// (indices, the ordering and the value maps stored as `u16`, two per integer; the setup's
-/// scratch lives in the float buffer); this is that plus 10 %. K = 30 needs 23 953.
-pub const EMBEDDED_I: usize = 44_300;
+/// scratch lives in the float buffer); this is that plus 10 %. K = 50 needs 40 223, K = 30
+/// 23 953.
+pub const EMBEDDED_I: usize = 56_800;
 /// The embedded solver as the flight software holds it in SIL.
 pub type EmbeddedSolver = IpmSolver<EMBEDDED_F, EMBEDDED_I>;
 

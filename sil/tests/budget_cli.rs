@@ -40,6 +40,13 @@ fn committed_budgets_hold_and_a_tight_limit_fails() {
         needed_k50 > needed && needed_k50 < capacity,
         "K = 50 needs more than K = 30 and still fits the SIL workspace ({needed_k50} B)"
     );
+    let needed_k64 = report["memory_bytes"]["solver_workspace_needed_k64"]
+        .as_u64()
+        .unwrap();
+    assert!(
+        needed_k64 > needed_k50 && needed_k64 < capacity,
+        "the planner's largest node count (64) fits the SIL workspace ({needed_k64} B)"
+    );
 
     let tight = budget_with("[memory_bytes]\ntrajectory_table = 100\n");
     assert_eq!(tight.status.code(), Some(1));

@@ -202,6 +202,21 @@ fn embedded_solver_flies_the_nominal_case_like_clarabel() {
     assert!((a.final_mass_kg - b.final_mass_kg).abs() < 10.0);
 }
 
+/// The SIL embedded solver is sized for the planner's largest node count (`MAX_NODES` = 64),
+/// so a scenario may set any `guidance.nodes` the planner takes: the nominal flight at
+/// K = 64 lands like Clarabel's (measured 9.346 against 9.347 m). Before the SIL workspace
+/// covered K = 64 the solver refused these problems and the flight at K = 60 crashed.
+#[test]
+fn embedded_solver_flies_the_planners_largest_node_count_like_clarabel() {
+    let nodes = format!("guidance.nodes={}", fsw::traj::MAX_NODES);
+    let sc = load_scenario(None, &[nodes]).expect("scenario");
+    let [clarabel, embedded] = assert_embedded_flies_like_clarabel(&sc, "nominal, K = 64");
+    let (a, b) = (&clarabel.summary, &embedded.summary);
+    assert!((a.landing_error_m - b.landing_error_m).abs() < 0.1);
+    // Every guidance call set up and ran: a refused problem fails every call.
+    assert!(b.guidance.solves > b.guidance.failures);
+}
+
 #[test]
 fn embedded_solver_flies_the_four_rlv_mode_cases_like_clarabel() {
     for label in ["rlv-perfect", "rlv-reference", "rlv-actual", "rlv-adapted"] {

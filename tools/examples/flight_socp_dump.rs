@@ -1,0 +1,69 @@
+//! Debug aid: flies a scenario with the embedded solver and writes every conic problem it
+//! does not end as `Solved` as a CBF file, to replay with `tools socp --cbf FILE --solver
+//! both` or `ipm_profile`.
+//! `cargo run --release -p tools --example flight_socp_dump -- DIR [KEY=VALUE ...]`, e.g.
+//! `... -- /tmp/k64 guidance.nodes=64`.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+use fsw::guidance::Scvx;
+use fsw::solver::{ConicProblem, ConicSolver, ProblemError, SolveInfo, SolveStatus};
+use sil::fly_cmd::{EmbeddedSolver, load_scenario};
+use std::path::PathBuf;
+
+/// The SIL embedded solver, writing the problems it does not solve to `dir`.
+struct Dumping {
+    inner: Box<EmbeddedSolver>,
+    dir: PathBuf,
+    calls: usize,
+}
+
+impl ConicSolver for Dumping {
+    fn solve(
+        &mut self,
+        problem: &ConicProblem<'_>,
+        x: &mut [f64],
+        s: &mut [f64],
+        z: &mut [f64],
+    ) -> Result<SolveInfo, ProblemError> {
+        let r = self.inner.solve(problem, x, s, z);
+        if let Ok(info) = &r {
+            if info.status != SolveStatus::Solved {
+                let name = format!("socp_{:04}_{:?}.cbf", self.calls, info.status);
+                let text = tools::socp::cbf::write(problem).expect("CBF of a valid problem");
+                std::fs::write(self.dir.join(&name), text).expect("writing the CBF file");
+                println!("{name}: {} iterations", info.iterations);
+            }
+        }
+        self.calls += 1;
+        r
+    }
+}
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let dir = PathBuf::from(
+        args.next()
+            .expect("usage: flight_socp_dump DIR [KEY=VALUE ...]"),
+    );
+    std::fs::create_dir_all(&dir).unwrap();
+    let sets: Vec<String> = args.collect();
+    let sc = load_scenario(None, &sets).unwrap();
+    let flight = sil::setup::from_scenario(&sc).unwrap();
+    let g = flight.guidance;
+    let d = dir.clone();
+    let record = sil::flight::fly_built(&flight.setup, move || {
+        (
+            Scvx::new(g),
+            Dumping {
+                inner: Box::new(EmbeddedSolver::new()),
+                dir: d,
+                calls: 0,
+            },
+        )
+    })
+    .unwrap();
+    let s = &record.summary;
+    println!(
+        "landing error {:.3} m, guidance {} solves, {} failures",
+        s.landing_error_m, s.guidance.solves, s.guidance.failures
+    );
+}
