@@ -29,8 +29,24 @@ impl ConicSolver for Dumping {
             if info.status != SolveStatus::Solved {
                 let name = format!("socp_{:04}_{:?}.cbf", self.calls, info.status);
                 let text = tools::socp::cbf::write(problem).expect("CBF of a valid problem");
-                std::fs::write(self.dir.join(&name), text).expect("writing the CBF file");
-                println!("{name}: {} iterations", info.iterations);
+                std::fs::write(self.dir.join(&name), &text).expect("writing the CBF file");
+                // The file must reproduce the in-flight solve: read it back and solve it on
+                // a fresh solver (the status, iterations and objective bits must agree).
+                let back = tools::socp::cbf::parse(&text).expect("the CBF just written");
+                let (mut x2, mut s2, mut z2) =
+                    (vec![0.0; x.len()], vec![0.0; s.len()], vec![0.0; z.len()]);
+                let mut fresh = Box::new(EmbeddedSolver::new());
+                let again = fresh
+                    .solve(&back.view(), &mut x2, &mut s2, &mut z2)
+                    .expect("the file's problem is valid");
+                let same = again.status == info.status
+                    && again.iterations == info.iterations
+                    && again.objective.to_bits() == info.objective.to_bits();
+                println!(
+                    "{name}: {} iterations, reproduced from the file: {}",
+                    info.iterations,
+                    if same { "yes" } else { "NO" }
+                );
             }
         }
         self.calls += 1;
