@@ -23,30 +23,25 @@ fn committed_budgets_hold_and_a_tight_limit_fails() {
         String::from_utf8_lossy(&ok.stderr)
     );
     let report: serde_json::Value = serde_json::from_slice(&ok.stdout).unwrap();
-    let needed = report["memory_bytes"]["solver_workspace_needed_k30"]
-        .as_u64()
-        .unwrap();
     let capacity = report["memory_bytes"]["solver_workspace_capacity"]
         .as_u64()
         .unwrap();
-    assert!(
-        needed > 0 && needed < capacity,
-        "the guidance problem fits the workspace"
-    );
-    let needed_k50 = report["memory_bytes"]["solver_workspace_needed_k50"]
-        .as_u64()
-        .unwrap();
-    assert!(
-        needed_k50 > needed && needed_k50 < capacity,
-        "K = 50 needs more than K = 30 and still fits the SIL workspace ({needed_k50} B)"
-    );
-    let needed_k64 = report["memory_bytes"]["solver_workspace_needed_k64"]
-        .as_u64()
-        .unwrap();
-    assert!(
-        needed_k64 > needed_k50 && needed_k64 < capacity,
-        "the planner's largest node count (64) fits the SIL workspace ({needed_k64} B)"
-    );
+    // Each node count needs more than the one before, and all fit the SIL workspace (which
+    // is sized for the planner's largest, K = 64).
+    let mut smaller = 0;
+    for key in [
+        "solver_workspace_needed_k30",
+        "solver_workspace_needed_k50",
+        "solver_workspace_needed_k64",
+    ] {
+        let needed = report["memory_bytes"][key].as_u64().unwrap();
+        assert!(
+            needed > smaller && needed < capacity,
+            "{key}: {needed} B must exceed the smaller node count's {smaller} B and fit the \
+             SIL workspace ({capacity} B)"
+        );
+        smaller = needed;
+    }
 
     let tight = budget_with("[memory_bytes]\ntrajectory_table = 100\n");
     assert_eq!(tight.status.code(), Some(1));
