@@ -140,8 +140,9 @@ pub const fn workspace_f64_len(
 /// `P`'s upper triangle, `nh` entries in the cone blocks of the KKT matrix (a nonnegative or
 /// zero row counts 1, a second-order cone of dimension q counts q(q+1)/2), `nnz_kkt` stored
 /// entries in the upper KKT triangle and `factor_u32` integers of the factor's structure
-/// ([`Requirement::factor_u32_len`]: `n + m + 1 + nnz(L)` for the scalar factor, the
-/// supernodal structure otherwise). The setup's scratch lives in the float array
+/// ([`Requirement::factor_u32_len`]: `n + m + 1 + ⌈nnz(L)/2⌉` for the scalar factor, whose
+/// row pattern is stored as `u16`, the supernodal structure otherwise). The fixed part holds
+/// the KKT pattern, the ordering and the value maps as `u16`, two per integer. The setup's scratch lives in the float array
 /// ([`Requirement::f64_setup_len`]); the supernodal analysis may need a little more here
 /// ([`Requirement::u32_setup_len`]).
 #[allow(clippy::too_many_arguments)]

@@ -541,4 +541,12 @@ fn layout_matches_const_fn_sizes() {
             req.factor_u32_len
         )
     );
+    // The integer views (`u16` arrays packed two per `u32`) take exactly the fixed part the
+    // size functions count, so the factor's structure starts where `fixed_u32` says.
+    let mut ibuf = [0u32; 256];
+    let iw = IWs::carve(&mut ibuf, &lay);
+    assert_eq!(256 - iw.tail.len(), lay.fixed_u32());
+    assert_eq!(iw.ki.len(), lay.nnz_k);
+    assert_eq!(iw.perm.len(), lay.dim);
+    assert_eq!(iw.kp.len(), lay.dim + 1);
 }
