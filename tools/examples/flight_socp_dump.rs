@@ -14,6 +14,8 @@ struct Dumping {
     inner: Box<EmbeddedSolver>,
     dir: PathBuf,
     calls: usize,
+    /// How many solves ended with each status, printed at the end of the flight.
+    tally: std::sync::Arc<std::sync::Mutex<std::collections::BTreeMap<String, usize>>>,
 }
 
 impl ConicSolver for Dumping {
@@ -26,6 +28,12 @@ impl ConicSolver for Dumping {
     ) -> Result<SolveInfo, ProblemError> {
         let r = self.inner.solve(problem, x, s, z);
         if let Ok(info) = &r {
+            *self
+                .tally
+                .lock()
+                .unwrap()
+                .entry(format!("{:?}", info.status))
+                .or_default() += 1;
             if info.status != SolveStatus::Solved {
                 let name = format!("socp_{:04}_{:?}.cbf", self.calls, info.status);
                 let text = tools::socp::cbf::write(problem).expect("CBF of a valid problem");
@@ -66,6 +74,8 @@ fn main() {
     let flight = sil::setup::from_scenario(&sc).unwrap();
     let g = flight.guidance;
     let d = dir.clone();
+    let tally = std::sync::Arc::new(std::sync::Mutex::new(std::collections::BTreeMap::new()));
+    let t = tally.clone();
     let record = sil::flight::fly_built(&flight.setup, move || {
         (
             Scvx::new(g),
@@ -73,13 +83,15 @@ fn main() {
                 inner: Box::new(EmbeddedSolver::new()),
                 dir: d,
                 calls: 0,
+                tally: t,
             },
         )
     })
     .unwrap();
     let s = &record.summary;
     println!(
-        "landing error {:.3} m, guidance {} solves, {} failures",
+        "landing error {} m, guidance {} solves, {} failures",
         s.landing_error_m, s.guidance.solves, s.guidance.failures
     );
+    println!("solver statuses: {:?}", tally.lock().unwrap());
 }
