@@ -1624,8 +1624,10 @@ impl State<'_, '_> {
     /// the convergence information.
     fn residuals(&mut self, fw: &mut FWs<'_>, tau: f64, kappa: f64) -> f64 {
         let pr = self.pr;
-        // Px into tx (`dx`, free until the next Newton step).
-        let tx = &mut *fw.dx;
+        // Px into tx (the KKT-solve scratch, free between solves; `dx` keeps the last
+        // step so that [`State::run`] can undo it).
+        let n = self.lay.n.min(fw.kb.len());
+        let tx = &mut fw.kb[..n];
         tx.fill(0.0);
         p_mul_add(&pr.p, fw.x, tx);
         let xpx = dot(fw.x, tx);
@@ -1886,8 +1888,30 @@ impl State<'_, '_> {
         let st = self.settings;
         let mut iter: u32 = 0;
         let mut status: Option<SolveStatus>;
+        // The last step, when it was computed from a factorisation that needed dynamic
+        // regularisation at an iterate meeting the reduced tolerances: (α, dτ, dκ) and the
+        // residuals before it.
+        let mut risky: Option<(f64, f64, f64, f64, f64)> = None;
         loop {
             let rtau = self.residuals(fw, tau, kappa);
+            if let Some((alpha, dtau, dkappa, rp, rd)) = risky.take() {
+                let (ip, id) = (self.info.res_primal, self.info.res_dual);
+                let worse = |r: f64, prev: f64| !(r <= st.tol_feas || r <= 100.0 * prev);
+                if worse(ip, rp) || worse(id, rd) {
+                    for i in 0..n {
+                        fw.x[i] -= alpha * fw.dx[i];
+                    }
+                    for i in 0..m {
+                        fw.s[i] -= alpha * fw.ds[i];
+                        fw.z[i] -= alpha * fw.dz[i];
+                    }
+                    tau -= alpha * dtau;
+                    kappa -= alpha * dkappa;
+                    iter = iter.saturating_sub(1);
+                    status = Some(SolveStatus::NumericalError);
+                    break;
+                }
+            }
             status = self.check(
                 (st.tol_gap_abs, st.tol_gap_rel),
                 st.tol_feas,
@@ -1921,6 +1945,17 @@ impl State<'_, '_> {
                 status = Some(SolveStatus::NumericalError);
                 break;
             }
+            let guard = self.nreg > 0
+                && self
+                    .check(
+                        (REDUCED_TOL_GAP, REDUCED_TOL_GAP),
+                        REDUCED_TOL_FEAS,
+                        REDUCED_TOL_INFEAS_ABS,
+                        REDUCED_TOL_INFEAS_REL,
+                        true,
+                    )
+                    .is_some();
+            let (rp_now, rd_now) = (self.info.res_primal, self.info.res_dual);
             // Constant part K [x1; z1] = [−c; b] and the affine step's solve (d_s = λ∘λ,
             // d_κ = τκ), as one two-column solve.
             let (x1, z1) = fw.xz1.split_at_mut(n);
@@ -1990,6 +2025,9 @@ impl State<'_, '_> {
             tau += alpha * dtau;
             kappa += alpha * dkappa;
             iter += 1;
+            if guard {
+                risky = Some((alpha, dtau, dkappa, rp_now, rd_now));
+            }
             if !(tau > 0.0 && kappa > 0.0 && tau.is_finite() && kappa.is_finite()) {
                 status = Some(SolveStatus::NumericalError);
                 break;
