@@ -19,7 +19,10 @@
 //! - static regularisation (ε = 1e-8), dynamic regularisation of tiny pivots and one step of
 //!   iterative refinement against the unregularised matrix;
 //! - Clarabel's stopping rules (relative feasibility, absolute or relative gap, κ/τ ratio,
-//!   infeasibility certificates, "almost" tolerances on early exit).
+//!   infeasibility certificates, "almost" tolerances on early exit), and its return to the
+//!   previous iterate when a step wrecks the residuals, applied to steps computed on a
+//!   dynamically regularised factorisation from an iterate that meets the "almost"
+//!   tolerances (`docs/solver.md`, "Robustness at large K").
 //!
 //! ## Memory
 //! All memory is two arrays inside the solver, `F` doubles and `I` 32-bit integers, fixed at
@@ -1888,9 +1891,15 @@ impl State<'_, '_> {
         let st = self.settings;
         let mut iter: u32 = 0;
         let mut status: Option<SolveStatus>;
-        // The last step, when it was computed from a factorisation that needed dynamic
-        // regularisation at an iterate meeting the reduced tolerances: (α, dτ, dκ) and the
-        // residuals before it.
+        // The last step, when it was computed on a factorisation that still needed dynamic
+        // regularisation after the static one was raised, from an iterate meeting the
+        // reduced tolerances: (α, dτ, dκ) and the relative residuals before it. Near the
+        // optimum such a factor can have pivots of the wrong sign far from zero, and the
+        // step can wreck an iterate that was nearly converged (docs/solver.md, "Robustness
+        // at large K"). If it made a residual 100× worse (and above `tol_feas`), it is
+        // undone (`dx`, `ds`, `dz` still hold it) and the solve ends on the reduced
+        // tolerances at the iterate before it: Clarabel's return to the previous iterate
+        // on insufficient progress, for the steps where it is needed.
         let mut risky: Option<(f64, f64, f64, f64, f64)> = None;
         loop {
             let rtau = self.residuals(fw, tau, kappa);
