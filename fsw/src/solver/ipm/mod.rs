@@ -1893,29 +1893,29 @@ impl State<'_, '_> {
         let mut status: Option<SolveStatus>;
         // The last step, when it was computed on a factorisation that still needed dynamic
         // regularisation after the static one was raised, from an iterate meeting the
-        // reduced tolerances: (α, dτ, dκ) and the relative residuals before it. Near the
+        // reduced tolerances. Near the
         // optimum such a factor can have pivots of the wrong sign far from zero, and the
         // step can wreck an iterate that was nearly converged (docs/solver.md, "Robustness
         // at large K"). If it made a residual 100× worse (and above `tol_feas`), it is
         // undone (`dx`, `ds`, `dz` still hold it) and the solve ends on the reduced
         // tolerances at the iterate before it: Clarabel's return to the previous iterate
         // on insufficient progress, for the steps where it is needed.
-        let mut risky: Option<(f64, f64, f64, f64, f64)> = None;
+        let mut risky: Option<WatchedStep> = None;
         loop {
             let rtau = self.residuals(fw, tau, kappa);
-            if let Some((alpha, dtau, dkappa, rp, rd)) = risky.take() {
+            if let Some(w) = risky.take() {
                 let (ip, id) = (self.info.res_primal, self.info.res_dual);
                 let worse = |r: f64, prev: f64| !(r <= st.tol_feas || r <= 100.0 * prev);
-                if worse(ip, rp) || worse(id, rd) {
+                if worse(ip, w.res_primal) || worse(id, w.res_dual) {
                     for i in 0..n {
-                        fw.x[i] -= alpha * fw.dx[i];
+                        fw.x[i] -= w.alpha * fw.dx[i];
                     }
                     for i in 0..m {
-                        fw.s[i] -= alpha * fw.ds[i];
-                        fw.z[i] -= alpha * fw.dz[i];
+                        fw.s[i] -= w.alpha * fw.ds[i];
+                        fw.z[i] -= w.alpha * fw.dz[i];
                     }
-                    tau -= alpha * dtau;
-                    kappa -= alpha * dkappa;
+                    tau -= w.alpha * w.dtau;
+                    kappa -= w.alpha * w.dkappa;
                     iter = iter.saturating_sub(1);
                     status = Some(SolveStatus::NumericalError);
                     break;
@@ -2035,7 +2035,13 @@ impl State<'_, '_> {
             kappa += alpha * dkappa;
             iter += 1;
             if guard {
-                risky = Some((alpha, dtau, dkappa, rp_now, rd_now));
+                risky = Some(WatchedStep {
+                    alpha,
+                    dtau,
+                    dkappa,
+                    res_primal: rp_now,
+                    res_dual: rd_now,
+                });
             }
             if !(tau > 0.0 && kappa > 0.0 && tau.is_finite() && kappa.is_finite()) {
                 status = Some(SolveStatus::NumericalError);
@@ -2064,6 +2070,17 @@ impl State<'_, '_> {
             tau,
         }
     }
+}
+
+/// A step [`State::run`] may have to undo: its length, its `τ` and `κ` components (`dx`,
+/// `ds`, `dz` stay in the workspace) and the relative residuals of the iterate before it.
+#[derive(Clone, Copy)]
+struct WatchedStep {
+    alpha: f64,
+    dtau: f64,
+    dkappa: f64,
+    res_primal: f64,
+    res_dual: f64,
 }
 
 /// The structure of the factor in use.
