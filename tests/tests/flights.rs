@@ -213,8 +213,8 @@ fn embedded_solver_flies_the_planners_largest_node_count_like_clarabel() {
     let [clarabel, embedded] = assert_embedded_flies_like_clarabel(&sc, "nominal, K = 64");
     let (a, b) = (&clarabel.summary, &embedded.summary);
     assert!((a.landing_error_m - b.landing_error_m).abs() < 0.1);
-    // Every guidance call set up and ran (a refused problem fails every call), and none
-    // failed where Clarabel's succeeded: before the solver undid steps taken on a
+    // Every guidance call set up and ran (a refused problem fails every call), and as many
+    // failed as in Clarabel's flight (none): before the solver undid steps taken on a
     // dynamically regularised factorisation, the call at t = 40.1 s ended NumericalError.
     assert!(b.guidance.solves > b.guidance.failures);
     assert_eq!(

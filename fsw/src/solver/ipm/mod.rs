@@ -1893,10 +1893,9 @@ impl State<'_, '_> {
         let mut status: Option<SolveStatus>;
         // The last step, when it was computed on a factorisation that still needed dynamic
         // regularisation after the static one was raised, from an iterate meeting the
-        // reduced tolerances. Near the
-        // optimum such a factor can have pivots of the wrong sign far from zero, and the
-        // step can wreck an iterate that was nearly converged (docs/solver.md, "Robustness
-        // at large K"). If it made a residual 100× worse (and above `tol_feas`), it is
+        // reduced tolerances. Near the optimum such a factor can have pivots of the wrong
+        // sign far from zero, and the step can wreck an iterate that was nearly converged
+        // (docs/solver.md, "Robustness at large K"). If it made a residual 100× worse (and above `tol_feas`), it is
         // undone (`dx`, `ds`, `dz` still hold it) and the solve ends on the reduced
         // tolerances at the iterate before it: Clarabel's return to the previous iterate
         // on insufficient progress, for the steps where it is needed.
