@@ -138,28 +138,15 @@ fn invalid_configuration_is_refused_and_no_flight_happens() {
     assert!(rec.rows.is_empty(), "no flight");
 }
 
-/// Landing error of `sc` flown with Clarabel whose SOCP costs are perturbed by 1e-10 of
-/// their largest coefficient (seed `seed`): as good a solve as the unperturbed one, far
-/// below both solvers' 1e-8 tolerances.
-fn perturbed_clarabel_miss(sc: &sil::scenario::Scenario, seed: u64) -> f64 {
-    let p = sil::perturb::CostPerturbation::new(1e-10, seed).expect("valid perturbation");
-    fly_scenario_perturbed(sc, SolverChoice::Clarabel, Some(p))
-        .expect("flight")
-        .summary
-        .landing_error_m
-}
-
 /// The embedded solver lands `sc` with its landing error within 0.1 m of the Clarabel
-/// flight's or, where the flight cannot resolve 0.1 m, within 0.1 m of the envelope of
-/// Clarabel's own flights of the scenario under three sub-tolerance cost perturbations.
+/// flight's (the issue's condition).
 ///
-/// Where the unperturbed flights differ by 0.1 m or more, the scenario starts exactly in a
-/// plane of symmetry that only Clarabel's rounding preserves (docs/solver.md, "Whole-flight
-/// checks"): any other rounding, or a 1e-10 cost perturbation (seeds 1-3, flown by the test
-/// only then), takes the flight out of the plane and moves its landing by up to 0.47 m, with
-/// either solver. Measured: differences 0.015, 0.0002 and 0.0006 m (nominal, perfect,
-/// reference); `rlv-actual` embedded 5.497 m in Clarabel's envelope 5.090-5.556 m,
-/// `rlv-adapted` 5.511 m in 5.133-5.598 m.
+/// Measured (issue 9 part 10, docs/solver.md "Whole-flight checks"): differences 0.23 mm
+/// (nominal), 0.14, 0.61, 0.28 and 0.17 mm (`rlv-perfect`, `-reference`, `-actual`,
+/// `-adapted`). Before part 10 `rlv-actual` and `rlv-adapted`, which start in a plane of
+/// symmetry, landed 0.41 and 0.38 m away from Clarabel's flights, because the solver's
+/// ordering left large-K SOCPs `AlmostSolved`, and this check had to fall back on the
+/// envelope of Clarabel's flights under 1e-10 cost perturbations.
 fn assert_embedded_flies_like_clarabel(
     sc: &sil::scenario::Scenario,
     label: &str,
@@ -173,19 +160,10 @@ fn assert_embedded_flies_like_clarabel(
         clarabel.summary.landing_error_m,
         embedded.summary.landing_error_m,
     );
-    if (a - b).abs() >= 0.1 {
-        let (mut lo, mut hi) = (a, a);
-        for seed in [1, 2, 3] {
-            let c = perturbed_clarabel_miss(sc, seed);
-            lo = lo.min(c);
-            hi = hi.max(c);
-        }
-        assert!(
-            b > lo - 0.1 && b < hi + 0.1,
-            "{label}: embedded {b} m outside Clarabel's envelope {lo}-{hi} m widened by 0.1 m \
-             (unperturbed Clarabel {a} m)"
-        );
-    }
+    assert!(
+        (a - b).abs() < 0.1,
+        "{label}: embedded {b} m, Clarabel {a} m"
+    );
     [clarabel, embedded]
 }
 
@@ -194,8 +172,6 @@ fn embedded_solver_flies_the_nominal_case_like_clarabel() {
     let sc = load_scenario(None, &[]).expect("scenario");
     let [clarabel, embedded] = assert_embedded_flies_like_clarabel(&sc, "nominal");
     let (a, b) = (&clarabel.summary, &embedded.summary);
-    // The nominal flight resolves 0.1 m (its noise floor is 0.02 m): the issue's condition.
-    assert!((a.landing_error_m - b.landing_error_m).abs() < 0.1);
     for k in 0..3 {
         assert!((a.touchdown_velocity_mps[k] - b.touchdown_velocity_mps[k]).abs() < 0.2);
     }
@@ -204,7 +180,7 @@ fn embedded_solver_flies_the_nominal_case_like_clarabel() {
 
 /// The SIL embedded solver is sized for the planner's largest node count (`MAX_NODES` = 64),
 /// so a scenario may set any `guidance.nodes` the planner takes: the nominal flight at
-/// K = 64 lands like Clarabel's (measured 9.346 against 9.347 m). Before the SIL workspace
+/// K = 64 lands like Clarabel's (measured 9.34743 against 9.34741 m). Before the SIL workspace
 /// covered K = 64 the solver refused these problems and the flight at K = 60 crashed.
 #[test]
 fn embedded_solver_flies_the_planners_largest_node_count_like_clarabel() {
@@ -212,7 +188,6 @@ fn embedded_solver_flies_the_planners_largest_node_count_like_clarabel() {
     let sc = load_scenario(None, &[nodes]).expect("scenario");
     let [clarabel, embedded] = assert_embedded_flies_like_clarabel(&sc, "nominal, K = 64");
     let (a, b) = (&clarabel.summary, &embedded.summary);
-    assert!((a.landing_error_m - b.landing_error_m).abs() < 0.1);
     // Every guidance call set up and ran (a refused problem fails every call), and as many
     // failed as in Clarabel's flight (none): before the solver undid steps taken on a
     // dynamically regularised factorisation, the call at t = 40.1 s ended NumericalError.
@@ -221,6 +196,73 @@ fn embedded_solver_flies_the_planners_largest_node_count_like_clarabel() {
         b.guidance.failures, a.guidance.failures,
         "failed guidance calls, embedded against Clarabel"
     );
+}
+
+/// The SIL embedded solver, recording the status of every solve.
+struct Tally {
+    inner: Box<sil::fly_cmd::EmbeddedSolver>,
+    statuses: std::sync::Arc<std::sync::Mutex<Vec<fsw::solver::SolveStatus>>>,
+}
+
+impl fsw::solver::ConicSolver for Tally {
+    fn solve(
+        &mut self,
+        problem: &fsw::solver::ConicProblem<'_>,
+        x: &mut [f64],
+        s: &mut [f64],
+        z: &mut [f64],
+    ) -> Result<fsw::solver::SolveInfo, fsw::solver::ProblemError> {
+        let r = self.inner.solve(problem, x, s, z);
+        let status = r
+            .as_ref()
+            .map_or(fsw::solver::SolveStatus::NumericalError, |i| i.status);
+        self.statuses.lock().expect("tally").push(status);
+        r
+    }
+}
+
+/// Every guidance SOCP of the nominal flight at K = 50 and at the planner's largest node
+/// count ends `Solved`, as with Clarabel. Before issue 9 part 10 (the ordering's ties went to
+/// the lowest index) 9 of the 32 at K = 50 and 13 of the 34 at K = 64 ended `AlmostSolved`:
+/// their factorisation lost accuracy near the optimum (docs/solver.md, "Robustness at large
+/// K").
+#[test]
+fn embedded_solver_solves_every_guidance_socp_of_the_large_node_count_flights() {
+    for nodes in [50, fsw::traj::MAX_NODES] {
+        let sc = load_scenario(None, &[format!("guidance.nodes={nodes}")]).expect("scenario");
+        let flight = sil::setup::from_scenario(&sc).expect("setup");
+        let g = flight.guidance;
+        let statuses = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+        let t = statuses.clone();
+        let rec = sil::flight::fly_built(&flight.setup, move || {
+            (
+                fsw::guidance::Scvx::new(g),
+                Tally {
+                    inner: Box::new(sil::fly_cmd::EmbeddedSolver::new()),
+                    statuses: t,
+                },
+            )
+        })
+        .expect("flight");
+        assert_landed(&rec, &format!("nominal, K = {nodes}"));
+        let statuses = statuses.lock().expect("tally");
+        assert!(
+            statuses.len() >= 20,
+            "K = {nodes}: {} solves",
+            statuses.len()
+        );
+        let not_solved: Vec<_> = statuses
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| **s != fsw::solver::SolveStatus::Solved)
+            .collect();
+        assert!(
+            not_solved.is_empty(),
+            "K = {nodes}: {} of {} SOCPs not Solved: {not_solved:?}",
+            not_solved.len(),
+            statuses.len()
+        );
+    }
 }
 
 #[test]

@@ -219,3 +219,47 @@ fn nominal_guidance_call_k30_matches_clarabel() {
 fn nominal_guidance_call_k50_matches_clarabel() {
     guidance::with_big_stack(|| check_call(50)).unwrap();
 }
+
+/// The embedded solver's ordering (exact minimum degree, ties to the highest index) fills
+/// the guidance KKT factor no more than AMD, Clarabel's ordering, on the same pattern.
+/// Measured (issue 9 part 10): `nnz(L)` 14 105 against AMD's 14 167 at K = 30 and 23 725
+/// against 23 827 at K = 50; multiply-adds 163 483 and 276 803 against 163 517 and 276 637
+/// for AMD without aggressive absorption (169 769 and 286 789 with it). With ties to the
+/// lowest index, as before part 10, it stored 14 863 and 25 043 entries and this fails.
+fn ordering_against_amd(nodes: usize) {
+    use tools::socp::fill::{amd_order, fill, kkt_upper_pattern};
+    let call = guidance::nominal_call(nodes).unwrap();
+    let p = call.problems.first().unwrap();
+    let mut solver = Box::new(Emb::new());
+    let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
+    solver.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
+    let r = solver.requirement();
+    assert!(!r.supernodal, "the guidance SOCPs get the scalar factor");
+    let cols = kkt_upper_pattern(&p.view());
+    assert_eq!(
+        cols.iter().map(Vec::len).sum::<usize>() + cols.len(),
+        r.nnz_kkt
+    );
+    for aggressive in [true, false] {
+        let amd = fill(&cols, &amd_order(&cols, aggressive).unwrap());
+        println!(
+            "K = {nodes}: nnz(L) {} against AMD's {} (aggressive {aggressive}), flops {} against {}",
+            r.nnz_l, amd.nnz_l, r.factor_flops, amd.flops
+        );
+        assert!(r.nnz_l <= amd.nnz_l, "K = {nodes}: nnz(L)");
+        // Within 1 % of AMD's multiply-adds (0.06 % above the plain variant's at K = 50).
+        assert!(
+            r.factor_flops as f64 <= 1.01 * amd.flops as f64,
+            "K = {nodes}: flops"
+        );
+    }
+}
+
+#[test]
+fn the_solvers_ordering_fills_no_more_than_amd_on_the_guidance_kkt() {
+    guidance::with_big_stack(|| {
+        ordering_against_amd(30);
+        ordering_against_amd(50);
+    })
+    .unwrap();
+}

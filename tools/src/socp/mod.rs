@@ -3,6 +3,7 @@
 //! powered-descent family).
 //!
 //! - [`cbf`]: CBF reader (line-numbered errors) and writer.
+//! - [`fill`]: fill and flops of the KKT factor under an ordering, AMD as the reference.
 //! - [`guidance`]: the SOCPs of one nominal guidance call, recorded through a
 //!   [`ConicSolver`] wrapper (`--dump-guidance DIR` writes them as CBF).
 //! - [`problems`]: seeded generators (known-optimum random problems, infeasible/unbounded
@@ -10,6 +11,7 @@
 //! - [`run`]: the command.
 
 pub mod cbf;
+pub mod fill;
 pub mod guidance;
 pub mod problems;
 

@@ -3,7 +3,11 @@
 //! The graph is kept as one adjacency list per live node in a caller-provided pool of
 //! `u32`s (blocks `[header, capacity, entries…]`). Eliminating node `p` turns its neighbours
 //! into a clique; lists that outgrow their block move to the end of the pool, and the pool is
-//! compacted when full. Ties go to the lowest index, so the ordering is deterministic.
+//! compacted when full. Ties go to the highest index, so the ordering is deterministic.
+//! (Issue 9 part 10: on the guidance KKT systems the highest index gives 5 % fewer entries
+//! in `L` and 16 % fewer multiply-adds than the lowest, and a factorisation that stays
+//! accurate to the end where the lowest index left 21 large-K SOCPs `AlmostSolved`;
+//! `docs/solver.md`, "Robustness at large K".)
 //! The node of minimum degree is found from the minima of blocks of 64 consecutive nodes;
 //! only blocks whose degrees changed are rescanned, so the selection costs
 //! O(dim/64 + changed blocks · 64) per step instead of O(dim) and picks the same node.
@@ -110,8 +114,8 @@ pub(crate) fn min_degree<X: super::ldl::Idx>(
     const ELIMINATED: u32 = u32::MAX;
 
     for step in 0..dim {
-        // Pick the live node of minimum degree (lowest index on ties): blocks in index
-        // order, strict comparisons, so the choice equals a scan over all nodes.
+        // Pick the live node of minimum degree (highest index on ties): blocks in index
+        // order, `<=` comparisons, so the choice equals a scan over all nodes.
         let mut p = usize::MAX;
         let mut best = u32::MAX;
         for b in 0..nblk {
@@ -119,7 +123,7 @@ pub(crate) fn min_degree<X: super::ldl::Idx>(
                 let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(dim));
                 let (mut bp, mut bb) = (NO_NODE, u32::MAX);
                 for v in lo..hi {
-                    if head[v] != ELIMINATED && len[v] < bb {
+                    if head[v] != ELIMINATED && len[v] <= bb {
                         bb = len[v];
                         bp = v as u32;
                     }
@@ -127,7 +131,7 @@ pub(crate) fn min_degree<X: super::ldl::Idx>(
                 blkmin[b] = bp;
             }
             let v = blkmin[b];
-            if v != NO_NODE && len[v as usize] < best {
+            if v != NO_NODE && len[v as usize] <= best {
                 best = len[v as usize];
                 p = v as usize;
             }
@@ -289,7 +293,8 @@ mod tests {
         min_degree(dim, &colptr, &rowidx, &mut perm, &mut work).unwrap();
         // The hub keeps the highest degree until only it and one leaf remain.
         assert!(perm[dim - 2..].contains(&0), "{perm:?}");
-        assert_eq!(&perm[..4], &[1, 2, 3, 4]);
+        // Ties go to the highest index.
+        assert_eq!(&perm[..4], &[5, 4, 3, 2]);
         let mut seen = [false; 6];
         for &p in &perm {
             seen[p as usize] = true;
