@@ -152,7 +152,8 @@ fn random_feasible_problems_match_clarabel_and_known_optimum() {
     // Most instances have a unique optimum by construction; make sure the check is not vacuous.
     assert!(compared_x > 450, "only {compared_x} solutions compared");
     // `AlmostSolved` (reduced tolerances after a stall) still has to match the objective and
-    // the solution above; it is tolerated on at most 2 of the 600 (measured: 1, SOCP seed 101).
+    // the solution above; it is tolerated on at most 2 of the 600 (measured since issue 9
+    // part 10: 1, kind 1 seed 112, where part 9's undo rule ends the solve one step early).
     assert!(almost.len() <= 2, "AlmostSolved: {almost:?}");
     println!(
         "iterations: embedded {iters_e}, clarabel {iters_c} over 600 problems; {compared_x} solutions compared; embedded AlmostSolved: {almost:?}"
