@@ -94,6 +94,22 @@ fn norm_inf(a: &[f64]) -> f64 {
     a.iter().fold(0.0, |m, v| m.max(v.abs()))
 }
 
+/// The undo rule (docs/solver.md, "Stopping") leaves a step alone that makes one residual
+/// worse while the other improves. On this problem (n = 3, m = 23) the 6th step is computed on
+/// a dynamically regularised factorisation from an iterate meeting the reduced tolerances;
+/// it takes the relative primal residual from 2.1e-10 to 2.6e-8 and the dual one down 16×.
+/// Undoing it, as the rule did before issue 9 part 10 narrowed it, ends the solve
+/// `AlmostSolved` after 5 iterations; kept, the solve ends `Solved` after 7.
+#[test]
+fn a_step_that_improves_one_residual_is_not_undone() {
+    let mut solver = Box::new(Small::new());
+    let g = problems::random_kkt(1112, 1);
+    let e = embedded(&mut solver, &g.problem);
+    assert_eq!(e.status, SolveStatus::Solved);
+    assert!(e.iterations > 5, "{} iterations", e.iterations);
+    assert!(rel(e.objective, g.objective) < 1e-6);
+}
+
 #[test]
 fn random_feasible_problems_match_clarabel_and_known_optimum() {
     let mut solver = Box::new(Small::new());
@@ -152,8 +168,8 @@ fn random_feasible_problems_match_clarabel_and_known_optimum() {
     // Most instances have a unique optimum by construction; make sure the check is not vacuous.
     assert!(compared_x > 450, "only {compared_x} solutions compared");
     // `AlmostSolved` (reduced tolerances after a stall) still has to match the objective and
-    // the solution above; it is tolerated on at most 2 of the 600 (measured since issue 9
-    // part 10: 1, kind 1 seed 112, where part 9's undo rule ends the solve one step early).
+    // the solution above; it is tolerated on at most 2 of the 600 (measured: 0; the part 10
+    // ordering without its narrowed undo rule gave 1, kind 1 seed 112).
     assert!(almost.len() <= 2, "AlmostSolved: {almost:?}");
     println!(
         "iterations: embedded {iters_e}, clarabel {iters_c} over 600 problems; {compared_x} solutions compared; embedded AlmostSolved: {almost:?}"

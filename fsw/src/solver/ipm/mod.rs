@@ -1895,17 +1895,22 @@ impl State<'_, '_> {
         // regularisation after the static one was raised, from an iterate meeting the
         // reduced tolerances. Near the optimum such a factor can have pivots of the wrong
         // sign far from zero, and the step can wreck an iterate that was nearly converged
-        // (docs/solver.md, "Robustness at large K"). If it made a residual 100× worse (and above `tol_feas`), it is
-        // undone (`dx`, `ds`, `dz` still hold it) and the solve ends on the reduced
-        // tolerances at the iterate before it: Clarabel's return to the previous iterate
-        // on insufficient progress, for the steps where it is needed.
+        // (docs/solver.md, "Robustness at large K"). If it made a residual 100× worse (and
+        // above `tol_feas`) while the other did not improve, it is undone (`dx`, `ds`, `dz`
+        // still hold it) and the solve ends on the reduced tolerances at the iterate before
+        // it: Clarabel's return to the previous iterate on insufficient progress, for the
+        // steps where it is needed.
         let mut risky: Option<WatchedStep> = None;
         loop {
             let rtau = self.residuals(fw, tau, kappa);
             if let Some(w) = risky.take() {
                 let (ip, id) = (self.info.res_primal, self.info.res_dual);
+                // 100× worse and above `tol_feas`, while the other residual did not improve
+                // (a NaN counts as both).
                 let worse = |r: f64, prev: f64| !(r <= st.tol_feas || r <= 100.0 * prev);
-                if worse(ip, w.res_primal) || worse(id, w.res_dual) {
+                let grew = |r: f64, prev: f64| !(r <= prev);
+                let (pp, pd) = (w.res_primal, w.res_dual);
+                if (worse(ip, pp) && grew(id, pd)) || (worse(id, pd) && grew(ip, pp)) {
                     for i in 0..n {
                         fw.x[i] -= w.alpha * fw.dx[i];
                     }
