@@ -144,9 +144,10 @@ fn invalid_configuration_is_refused_and_no_flight_happens() {
 /// Measured (issue 9 part 10, docs/solver.md "Whole-flight checks"): differences 0.23 mm
 /// (nominal), 0.14, 0.61, 0.28 and 0.17 mm (`rlv-perfect`, `-reference`, `-actual`,
 /// `-adapted`). Before part 10 `rlv-actual` and `rlv-adapted`, which start in a plane of
-/// symmetry, landed 0.41 and 0.38 m away from Clarabel's flights, because the solver's
-/// ordering left large-K SOCPs `AlmostSolved`, and this check had to fall back on the
-/// envelope of Clarabel's flights under 1e-10 cost perturbations.
+/// symmetry, landed 0.41 and 0.38 m away from Clarabel's flights: the solver's rounding under
+/// its old ordering (ties to the lowest index) took them out of the plane, which Clarabel's
+/// flights and, since part 10, the embedded ones never leave. This check then had to fall
+/// back on the envelope of Clarabel's flights under 1e-10 cost perturbations.
 fn assert_embedded_flies_like_clarabel(
     sc: &sil::scenario::Scenario,
     label: &str,
@@ -201,7 +202,8 @@ fn embedded_solver_flies_the_planners_largest_node_count_like_clarabel() {
 /// The SIL embedded solver, recording the status of every solve.
 struct Tally {
     inner: Box<sil::fly_cmd::EmbeddedSolver>,
-    statuses: std::sync::Arc<std::sync::Mutex<Vec<fsw::solver::SolveStatus>>>,
+    /// Each solve's status, or the refusal of its problem.
+    statuses: std::sync::Arc<std::sync::Mutex<Vec<Result<fsw::solver::SolveStatus, String>>>>,
 }
 
 impl fsw::solver::ConicSolver for Tally {
@@ -213,9 +215,7 @@ impl fsw::solver::ConicSolver for Tally {
         z: &mut [f64],
     ) -> Result<fsw::solver::SolveInfo, fsw::solver::ProblemError> {
         let r = self.inner.solve(problem, x, s, z);
-        let status = r
-            .as_ref()
-            .map_or(fsw::solver::SolveStatus::NumericalError, |i| i.status);
+        let status = r.as_ref().map(|i| i.status).map_err(|e| format!("{e:?}"));
         self.statuses.lock().expect("tally").push(status);
         r
     }
@@ -254,7 +254,7 @@ fn embedded_solver_solves_every_guidance_socp_of_the_large_node_count_flights() 
         let not_solved: Vec<_> = statuses
             .iter()
             .enumerate()
-            .filter(|(_, s)| **s != fsw::solver::SolveStatus::Solved)
+            .filter(|(_, s)| **s != Ok(fsw::solver::SolveStatus::Solved))
             .collect();
         assert!(
             not_solved.is_empty(),
