@@ -265,6 +265,85 @@ fn embedded_solver_solves_every_guidance_socp_of_the_large_node_count_flights() 
     }
 }
 
+/// The SIL embedded solver, solving every problem a second time with Clarabel and recording
+/// both outcomes (status and objective) side by side.
+struct BothSolvers {
+    inner: Box<sil::fly_cmd::EmbeddedSolver>,
+    /// `(embedded, Clarabel)` per solve.
+    pairs: std::sync::Arc<std::sync::Mutex<Vec<(fsw::solver::SolveInfo, fsw::solver::SolveInfo)>>>,
+}
+
+impl fsw::solver::ConicSolver for BothSolvers {
+    fn solve(
+        &mut self,
+        problem: &fsw::solver::ConicProblem<'_>,
+        x: &mut [f64],
+        s: &mut [f64],
+        z: &mut [f64],
+    ) -> Result<fsw::solver::SolveInfo, fsw::solver::ProblemError> {
+        let (mut x2, mut s2, mut z2) = (x.to_vec(), s.to_vec(), z.to_vec());
+        let other =
+            fsw::solver::ClarabelSolver::default().solve(problem, &mut x2, &mut s2, &mut z2);
+        let r = self.inner.solve(problem, x, s, z);
+        if let (Ok(e), Ok(c)) = (&r, &other) {
+            self.pairs.lock().expect("pairs").push((*e, *c));
+        }
+        r
+    }
+}
+
+/// Infeasible guidance SOCPs met in flight get the same verdict from both solvers. With the
+/// approach funnel disabled, the re-plans of the default scenario's last seconds ask for
+/// landings the vehicle can no longer reach; each such SOCP (6 measured) must end
+/// `PrimalInfeasible` with the embedded solver as with Clarabel on the same problem, and
+/// every other one `Solved` by both with objectives within 1e-6 (issue 9 part 11: a sweep of
+/// 350 flights over the scenarios, node counts and optional constraints, docs/solver.md).
+#[test]
+fn embedded_solver_agrees_with_clarabel_on_every_solve_of_a_flight_with_infeasible_replans() {
+    use fsw::solver::SolveStatus;
+    let sc = load_scenario(None, &["guidance.funnel_enabled=false".to_string()]).expect("scenario");
+    let flight = sil::setup::from_scenario(&sc).expect("setup");
+    let g = flight.guidance;
+    let pairs = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let t = pairs.clone();
+    sil::flight::fly_built(&flight.setup, move || {
+        (
+            fsw::guidance::Scvx::new(g),
+            BothSolvers {
+                inner: Box::new(sil::fly_cmd::EmbeddedSolver::new()),
+                pairs: t,
+            },
+        )
+    })
+    .expect("flight");
+    let pairs = pairs.lock().expect("pairs");
+    let infeasible = pairs
+        .iter()
+        .filter(|(_, c)| c.status == SolveStatus::PrimalInfeasible)
+        .count();
+    assert!(
+        infeasible >= 3 && pairs.len() >= 20,
+        "Clarabel: {infeasible} infeasible of {} solves; the flight no longer probes the verdict",
+        pairs.len()
+    );
+    for (k, (e, c)) in pairs.iter().enumerate() {
+        assert_eq!(
+            e.status, c.status,
+            "solve {k}: embedded {e:?}, Clarabel {c:?}"
+        );
+        if e.status == SolveStatus::Solved {
+            let rel = (e.objective - c.objective).abs()
+                / e.objective.abs().max(c.objective.abs()).max(1.0);
+            assert!(
+                rel < 1e-6,
+                "solve {k}: objectives {} and {}",
+                e.objective,
+                c.objective
+            );
+        }
+    }
+}
+
 #[test]
 fn embedded_solver_flies_the_four_rlv_mode_cases_like_clarabel() {
     for label in ["rlv-perfect", "rlv-reference", "rlv-actual", "rlv-adapted"] {

@@ -1,17 +1,23 @@
 //! Debug aid: flies a scenario with the embedded solver and writes every conic problem it
 //! does not end as `Solved` as a CBF file, to replay with `tools socp --cbf FILE --solver
 //! both` or `ipm_profile`.
-//! `cargo run --release -p tools --example flight_socp_dump -- DIR [KEY=VALUE ...]`, e.g.
-//! `... -- /tmp/k64 guidance.nodes=64`.
+//! `cargo run --release -p tools --example flight_socp_dump -- DIR [--scenario FILE]
+//! [--clarabel] [KEY=VALUE ...]`, e.g. `... -- /tmp/k64 guidance.nodes=64` (the built-in
+//! default scenario when no file is given). `--clarabel` flies Clarabel instead, to compare
+//! the status tallies (its problems are written but not replayed).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 use fsw::guidance::Scvx;
-use fsw::solver::{ConicProblem, ConicSolver, ProblemError, SolveInfo, SolveStatus};
+use fsw::solver::{
+    ClarabelSolver, ConicProblem, ConicSolver, ProblemError, SolveInfo, SolveStatus,
+};
 use sil::fly_cmd::{EmbeddedSolver, load_scenario};
 use std::path::PathBuf;
 
-/// The SIL embedded solver, writing the problems it does not solve to `dir`.
+/// The SIL embedded solver (or Clarabel), writing the problems it does not solve to `dir`.
 struct Dumping {
-    inner: Box<EmbeddedSolver>,
+    inner: Box<dyn ConicSolver + Send>,
+    /// Replays each written file on a fresh embedded solver (not for Clarabel).
+    replay: bool,
     dir: PathBuf,
     calls: usize,
     /// How many solves ended with each status, printed at the end of the flight.
@@ -38,6 +44,11 @@ impl ConicSolver for Dumping {
                 let name = format!("socp_{:04}_{:?}.cbf", self.calls, info.status);
                 let text = tools::socp::cbf::write(problem).expect("CBF of a valid problem");
                 std::fs::write(self.dir.join(&name), &text).expect("writing the CBF file");
+                if !self.replay {
+                    println!("{name}: {} iterations", info.iterations);
+                    self.calls += 1;
+                    return r;
+                }
                 // The file must reproduce the in-flight solve: read it back and solve it on
                 // a fresh solver (the status, iterations and objective bits must agree).
                 let back = tools::socp::cbf::parse(&text).expect("the CBF just written");
@@ -66,11 +77,22 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let dir = PathBuf::from(
         args.next()
-            .expect("usage: flight_socp_dump DIR [KEY=VALUE ...]"),
+            .expect("usage: flight_socp_dump DIR [--scenario FILE] [KEY=VALUE ...]"),
     );
     std::fs::create_dir_all(&dir).unwrap();
-    let sets: Vec<String> = args.collect();
-    let sc = load_scenario(None, &sets).unwrap();
+    let mut file = None;
+    let mut clarabel = false;
+    let mut sets = Vec::new();
+    while let Some(a) = args.next() {
+        if a == "--clarabel" {
+            clarabel = true;
+        } else if a == "--scenario" {
+            file = Some(PathBuf::from(args.next().expect("--scenario needs a file")));
+        } else {
+            sets.push(a);
+        }
+    }
+    let sc = load_scenario(file.as_deref(), &sets).unwrap();
     let flight = sil::setup::from_scenario(&sc).unwrap();
     let g = flight.guidance;
     let d = dir.clone();
@@ -80,7 +102,12 @@ fn main() {
         (
             Scvx::new(g),
             Dumping {
-                inner: Box::new(EmbeddedSolver::new()),
+                inner: if clarabel {
+                    Box::new(ClarabelSolver::default()) as Box<dyn ConicSolver + Send>
+                } else {
+                    Box::new(EmbeddedSolver::new())
+                },
+                replay: !clarabel,
                 dir: d,
                 calls: 0,
                 tally: t,
