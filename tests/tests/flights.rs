@@ -199,14 +199,22 @@ fn embedded_solver_flies_the_planners_largest_node_count_like_clarabel() {
     );
 }
 
-/// The SIL embedded solver, recording the status of every solve.
-struct Tally {
-    inner: Box<sil::fly_cmd::EmbeddedSolver>,
-    /// Each solve's status, or the refusal of its problem.
-    statuses: std::sync::Arc<std::sync::Mutex<Vec<Result<fsw::solver::SolveStatus, String>>>>,
+/// One solve of a recorded flight: the embedded solver's outcome (or the refusal of the
+/// problem) and, when asked for, Clarabel's on the same problem.
+struct Recorded {
+    embedded: Result<fsw::solver::SolveInfo, String>,
+    clarabel: Option<fsw::solver::SolveInfo>,
 }
 
-impl fsw::solver::ConicSolver for Tally {
+/// The SIL embedded solver, recording every solve (and solving it with Clarabel as well
+/// when `with_clarabel`).
+struct Recorder {
+    inner: Box<sil::fly_cmd::EmbeddedSolver>,
+    with_clarabel: bool,
+    log: std::sync::Arc<std::sync::Mutex<Vec<Recorded>>>,
+}
+
+impl fsw::solver::ConicSolver for Recorder {
     fn solve(
         &mut self,
         problem: &fsw::solver::ConicProblem<'_>,
@@ -214,11 +222,47 @@ impl fsw::solver::ConicSolver for Tally {
         s: &mut [f64],
         z: &mut [f64],
     ) -> Result<fsw::solver::SolveInfo, fsw::solver::ProblemError> {
+        let clarabel = if self.with_clarabel {
+            let (mut x2, mut s2, mut z2) = (x.to_vec(), s.to_vec(), z.to_vec());
+            fsw::solver::ClarabelSolver::default()
+                .solve(problem, &mut x2, &mut s2, &mut z2)
+                .ok()
+        } else {
+            None
+        };
         let r = self.inner.solve(problem, x, s, z);
-        let status = r.as_ref().map(|i| i.status).map_err(|e| format!("{e:?}"));
-        self.statuses.lock().expect("tally").push(status);
+        let embedded = r.as_ref().copied().map_err(|e| format!("{e:?}"));
+        self.log
+            .lock()
+            .expect("log")
+            .push(Recorded { embedded, clarabel });
         r
     }
+}
+
+/// Flies `sc` with the embedded solver under a [`Recorder`]; returns the record and the
+/// solves.
+fn fly_recorded(
+    sc: &sil::scenario::Scenario,
+    with_clarabel: bool,
+) -> (FlightRecord, Vec<Recorded>) {
+    let flight = sil::setup::from_scenario(sc).expect("setup");
+    let g = flight.guidance;
+    let log = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let t = log.clone();
+    let rec = sil::flight::fly_built(&flight.setup, move || {
+        (
+            fsw::guidance::Scvx::new(g),
+            Recorder {
+                inner: Box::new(sil::fly_cmd::EmbeddedSolver::new()),
+                with_clarabel,
+                log: t,
+            },
+        )
+    })
+    .expect("flight");
+    let solves = std::mem::take(&mut *log.lock().expect("log"));
+    (rec, solves)
 }
 
 /// Every guidance SOCP of the nominal flight at K = 50 and at the planner's largest node
@@ -230,22 +274,12 @@ impl fsw::solver::ConicSolver for Tally {
 fn embedded_solver_solves_every_guidance_socp_of_the_large_node_count_flights() {
     for nodes in [50, fsw::traj::MAX_NODES] {
         let sc = load_scenario(None, &[format!("guidance.nodes={nodes}")]).expect("scenario");
-        let flight = sil::setup::from_scenario(&sc).expect("setup");
-        let g = flight.guidance;
-        let statuses = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
-        let t = statuses.clone();
-        let rec = sil::flight::fly_built(&flight.setup, move || {
-            (
-                fsw::guidance::Scvx::new(g),
-                Tally {
-                    inner: Box::new(sil::fly_cmd::EmbeddedSolver::new()),
-                    statuses: t,
-                },
-            )
-        })
-        .expect("flight");
+        let (rec, solves) = fly_recorded(&sc, false);
         assert_landed(&rec, &format!("nominal, K = {nodes}"));
-        let statuses = statuses.lock().expect("tally");
+        let statuses: Vec<_> = solves
+            .iter()
+            .map(|r| r.embedded.as_ref().map(|i| i.status).map_err(Clone::clone))
+            .collect();
         assert!(
             statuses.len() >= 20,
             "K = {nodes}: {} solves",
@@ -265,33 +299,6 @@ fn embedded_solver_solves_every_guidance_socp_of_the_large_node_count_flights() 
     }
 }
 
-/// The SIL embedded solver, solving every problem a second time with Clarabel and recording
-/// both outcomes (status and objective) side by side.
-struct BothSolvers {
-    inner: Box<sil::fly_cmd::EmbeddedSolver>,
-    /// `(embedded, Clarabel)` per solve.
-    pairs: std::sync::Arc<std::sync::Mutex<Vec<(fsw::solver::SolveInfo, fsw::solver::SolveInfo)>>>,
-}
-
-impl fsw::solver::ConicSolver for BothSolvers {
-    fn solve(
-        &mut self,
-        problem: &fsw::solver::ConicProblem<'_>,
-        x: &mut [f64],
-        s: &mut [f64],
-        z: &mut [f64],
-    ) -> Result<fsw::solver::SolveInfo, fsw::solver::ProblemError> {
-        let (mut x2, mut s2, mut z2) = (x.to_vec(), s.to_vec(), z.to_vec());
-        let other =
-            fsw::solver::ClarabelSolver::default().solve(problem, &mut x2, &mut s2, &mut z2);
-        let r = self.inner.solve(problem, x, s, z);
-        if let (Ok(e), Ok(c)) = (&r, &other) {
-            self.pairs.lock().expect("pairs").push((*e, *c));
-        }
-        r
-    }
-}
-
 /// Infeasible guidance SOCPs met in flight get the same verdict from both solvers. With the
 /// approach funnel disabled, the re-plans of the default scenario's last seconds ask for
 /// landings the vehicle can no longer reach; each such SOCP (6 measured) must end
@@ -302,21 +309,14 @@ impl fsw::solver::ConicSolver for BothSolvers {
 fn embedded_solver_agrees_with_clarabel_on_every_solve_of_a_flight_with_infeasible_replans() {
     use fsw::solver::SolveStatus;
     let sc = load_scenario(None, &["guidance.funnel_enabled=false".to_string()]).expect("scenario");
-    let flight = sil::setup::from_scenario(&sc).expect("setup");
-    let g = flight.guidance;
-    let pairs = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
-    let t = pairs.clone();
-    sil::flight::fly_built(&flight.setup, move || {
-        (
-            fsw::guidance::Scvx::new(g),
-            BothSolvers {
-                inner: Box::new(sil::fly_cmd::EmbeddedSolver::new()),
-                pairs: t,
-            },
-        )
-    })
-    .expect("flight");
-    let pairs = pairs.lock().expect("pairs");
+    let (_, solves) = fly_recorded(&sc, true);
+    let pairs: Vec<_> = solves
+        .iter()
+        .map(|r| match (&r.embedded, r.clarabel) {
+            (Ok(e), Some(c)) => (*e, c),
+            other => panic!("a solve was refused: {:?}", other.0),
+        })
+        .collect();
     let infeasible = pairs
         .iter()
         .filter(|(_, c)| c.status == SolveStatus::PrimalInfeasible)

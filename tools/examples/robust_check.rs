@@ -61,15 +61,12 @@ impl Family {
     }
 }
 
-fn main() {
-    let mut solver = Box::new(Big::new());
-    let mut fams = Vec::new();
-
-    let mut f = Family::new("random (600)");
+/// The seeded random problems of the tests, kinds 0–2, seeds `0..seeds` of each.
+fn random(solver: &mut Big, f: &mut Family, seeds: u64) {
     for kind in 0..3u32 {
-        for seed in 0..200u64 {
+        for seed in 0..seeds {
             let g = problems::random_kkt(1000 * u64::from(kind) + seed, kind);
-            let info = solve(&mut solver, &g.problem);
+            let info = solve(solver, &g.problem);
             f.add(
                 format!("kind {kind} seed {seed}"),
                 &info,
@@ -77,6 +74,14 @@ fn main() {
             );
         }
     }
+}
+
+fn main() {
+    let mut solver = Box::new(Big::new());
+    let mut fams = Vec::new();
+
+    let mut f = Family::new("random (600)");
+    random(&mut solver, &mut f, 200);
     fams.push(f);
 
     let mut f = Family::new("random, supernodal");
@@ -84,17 +89,7 @@ fn main() {
         min_flop_width: 0.0,
         ..Amalgamation::DEFAULT
     });
-    for kind in 0..3u32 {
-        for seed in 0..100u64 {
-            let g = problems::random_kkt(1000 * u64::from(kind) + seed, kind);
-            let info = solve(&mut solver, &g.problem);
-            f.add(
-                format!("kind {kind} seed {seed}"),
-                &info,
-                SolveStatus::Solved,
-            );
-        }
-    }
+    random(&mut solver, &mut f, 100);
     for k in [10usize, 30] {
         let info = solve(&mut solver, &problems::powered_descent(k, 1));
         f.add(format!("PD K = {k}"), &info, SolveStatus::Solved);
