@@ -344,6 +344,37 @@ fn embedded_solver_agrees_with_clarabel_on_every_solve_of_a_flight_with_infeasib
     }
 }
 
+/// An off-nominal flight whose late SOCPs defeated elimination: `rlv-reference` planned
+/// with 20 nodes. With the cone blocks eliminated (issue 9 part 10) one of its 309 solves
+/// ended `AlmostSolved` (`socp_0074`: 3 to 18 cone pivots lost to rounding per late
+/// factorisation); with their closed form (part 11) every solve gets Clarabel's status on
+/// the same problem, `Solved` or `PrimalInfeasible` (docs/solver.md, "Robustness").
+#[test]
+fn embedded_solver_matches_clarabel_on_every_solve_of_an_off_nominal_flight() {
+    let case = sil::cases_cmd::CASES
+        .iter()
+        .find(|c| c.label == "rlv-reference")
+        .expect("built-in case");
+    let sc = sil::scenario::Scenario::parse(
+        case.scenario,
+        "rlv-reference",
+        &["guidance.nodes=20".to_string()],
+    )
+    .expect("scenario");
+    let (_, solves) = fly_recorded(&sc, true);
+    assert!(solves.len() >= 100, "{} solves", solves.len());
+    for (k, r) in solves.iter().enumerate() {
+        let (e, c) = match (&r.embedded, r.clarabel) {
+            (Ok(e), Some(c)) => (*e, c),
+            other => panic!("solve {k} was refused: {:?}", other.0),
+        };
+        assert_eq!(
+            e.status, c.status,
+            "solve {k}: embedded {e:?}, Clarabel {c:?}"
+        );
+    }
+}
+
 #[test]
 fn embedded_solver_flies_the_four_rlv_mode_cases_like_clarabel() {
     for label in ["rlv-perfect", "rlv-reference", "rlv-actual", "rlv-adapted"] {

@@ -99,10 +99,13 @@ fn norm_inf(a: &[f64]) -> f64 {
 /// a dynamically regularised factorisation from an iterate meeting the reduced tolerances;
 /// it takes the relative primal residual from 2.1e-10 to 2.6e-8 and the dual one down 16×.
 /// Undoing it, as the rule did before issue 9 part 10 narrowed it, ends the solve
-/// `AlmostSolved` after 5 iterations; kept, the solve ends `Solved` after 7.
+/// `AlmostSolved` after 5 iterations; kept, the solve ends `Solved` after 7. The case needs the
+/// eliminated cone blocks of part 10, so the solver runs without part 11's closed form here
+/// (with it, the solve needs no undo and ends `Solved` after 8 iterations).
 #[test]
 fn a_step_that_improves_one_residual_is_not_undone() {
     let mut solver = Box::new(Small::new());
+    solver.set_cone_closed_form(false);
     let g = problems::random_kkt(1112, 1);
     let e = embedded(&mut solver, &g.problem);
     assert_eq!(e.status, SolveStatus::Solved);
@@ -168,8 +171,9 @@ fn random_feasible_problems_match_clarabel_and_known_optimum() {
     // Most instances have a unique optimum by construction; make sure the check is not vacuous.
     assert!(compared_x > 450, "only {compared_x} solutions compared");
     // `AlmostSolved` (reduced tolerances after a stall) still has to match the objective and
-    // the solution above; it is tolerated on at most 2 of the 600 (measured: 0; the part 10
-    // ordering without its narrowed undo rule gave 1, kind 1 seed 112).
+    // the solution above; it is tolerated on at most 2 of the 600 (measured: 0, with and
+    // without part 11's closed-form cone blocks; the part 10 ordering without its narrowed
+    // undo rule gave 1, kind 1 seed 112).
     assert!(almost.len() <= 2, "AlmostSolved: {almost:?}");
     println!(
         "iterations: embedded {iters_e}, clarabel {iters_c} over 600 problems; {compared_x} solutions compared; embedded AlmostSolved: {almost:?}"

@@ -214,6 +214,7 @@ pub(crate) fn row_pattern<X: Idx, Y: Idx>(
 /// scratch vector of length `dim` and is left zeroed. Returns the number of dynamically
 /// regularised pivots, or `None` if a pivot is not finite.
 #[allow(clippy::too_many_arguments)]
+#[cfg(test)]
 pub(crate) fn factor<X: Idx>(
     dim: usize,
     kp: &[X],
@@ -228,6 +229,177 @@ pub(crate) fn factor<X: Idx>(
     eps: f64,
     delta: f64,
     y: &mut [f64],
+) -> Option<usize> {
+    factor_soc(
+        dim, kp, ki, kx, lp, li, lx, dinv, perm, n, eps, delta, y, None,
+    )
+}
+
+/// The second-order-cone blocks of the KKT matrix, for [`factor_soc`]: a block whose rows
+/// are eliminated before any other column touches them is factored in closed form from its
+/// scaling point instead of by elimination. Near the optimum the block `−W² − εI` has a
+/// condition number beyond 1/u, and elimination leaves the pivot that carries its small
+/// eigenvalue as rounding noise, often of the wrong sign (docs/solver.md, "Robustness",
+/// part 11).
+pub(crate) struct SocBlocks<'a> {
+    /// Primal dimension: KKT index `o ≥ n` is constraint row `o − n`.
+    pub n: usize,
+    /// The cone table (kind, first row, dimension per cone; sorted by first row).
+    pub table: &'a [u32],
+    /// Cones in the table.
+    pub ncones: usize,
+    /// Nesterov–Todd scaling points, by constraint row (`w₀² − ‖w₁‖² = 1` per cone).
+    pub w: &'a [f64],
+    /// Nesterov–Todd scale factor `η` per cone.
+    pub eta: &'a [f64],
+    /// Static regularisation on the dual diagonal.
+    pub reg: f64,
+    /// Out: pivots the closed form gave where elimination lost their sign.
+    pub rescued: &'a core::cell::Cell<usize>,
+    /// The cone found last (index), tried first: a block's rows are usually eliminated
+    /// one after the other.
+    pub last: core::cell::Cell<usize>,
+}
+
+/// Largest cone the closed form handles (sibling sets are 64-bit masks).
+const SOC_CLOSED_MAX: usize = 64;
+
+/// Blocks with `w₀²` below this are left to elimination: their condition number, about
+/// `16 w₀⁴`, is below 1.6e7, so elimination loses at most `u·16w₀⁴` ≈ 4e-9 of a pivot, and
+/// the factorisation stays the same as without the closed form.
+const SOC_CLOSED_MIN_W0SQ: f64 = 1e3;
+
+impl SocBlocks<'_> {
+    /// The second-order cone holding KKT index `o`: (its first KKT index, dimension, `η`,
+    /// scaling point), or `None` for a primal index, another cone kind or a cone too large.
+    fn find(&self, o: usize) -> Option<(usize, usize, f64, &[f64])> {
+        let r = o.checked_sub(self.n)?;
+        let start = |k: usize| self.table.get(3 * k + 1).map(|&v| v as usize);
+        let holds = |k: usize| -> Option<bool> {
+            Some(start(k)? <= r && r < start(k)? + *self.table.get(3 * k + 2)? as usize)
+        };
+        let mut lo = self.last.get();
+        if holds(lo) != Some(true) {
+            // Last cone starting at or before r.
+            let mut hi = self.ncones;
+            lo = 0;
+            while hi - lo > 1 {
+                let mid = lo + (hi - lo) / 2;
+                if start(mid)? <= r {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            self.last.set(lo);
+        }
+        let kind = *self.table.get(3 * lo)?;
+        let (s0, dim) = (start(lo)?, *self.table.get(3 * lo + 2)? as usize);
+        if kind != 2 || r >= s0 + dim || dim > SOC_CLOSED_MAX {
+            return None;
+        }
+        Some((
+            self.n + s0,
+            dim,
+            *self.eta.get(lo)?,
+            self.w.get(s0..s0 + dim)?,
+        ))
+    }
+}
+
+/// `s(F)·T(F)` of a cone block `D + σwwᵀ` (`D₀ = η² − ε`, `D_i = −(η² + ε)`, `σ = −2η²`)
+/// for the set `F` of its rows (bit `i` = row `i`): `det(D_F + σ w_F w_Fᵀ) = det(D_F)·s·T`,
+/// with `T` a sum of positive terms (no cancellation). `a = η²/(η² − ε)`, `b = η²/(η² + ε)`.
+fn soc_st(w: &[f64], f: u64, a: f64, b: f64) -> f64 {
+    let (mut inside, mut outside) = (0.0, 0.0);
+    for (i, wi) in w.iter().enumerate().skip(1) {
+        if f & (1u64 << i) != 0 {
+            inside += wi * wi;
+        } else {
+            outside += wi * wi;
+        }
+    }
+    if f & 1 == 0 {
+        1.0 + 2.0 * b * inside
+    } else {
+        -((2.0 * a - 1.0) + 2.0 * a * outside + 2.0 * (a - b) * inside)
+    }
+}
+
+/// The closed form of row `k` of `L` and its pivot when `k` is a row of a second-order cone
+/// block none of whose rows so far was touched by a column outside the block; `None`
+/// otherwise (the eliminated values stand). Overwrites `row` (row `k`'s multipliers, in the
+/// order of its pattern) and returns the pivot.
+#[allow(clippy::too_many_arguments)]
+fn soc_row<X: Idx>(
+    sb: &SocBlocks<'_>,
+    k: usize,
+    perm: &[X],
+    lp: &[u32],
+    li: &[X],
+    dinv: &[f64],
+    row: &mut [f64],
+) -> Option<f64> {
+    let (first, q, eta, w) = sb.find(perm.get(k)?.at())?;
+    if !(w.first()? * w.first()? >= SOC_CLOSED_MIN_W0SQ) {
+        return None;
+    }
+    let local = |p: usize| -> Option<usize> {
+        let l = perm.get(p)?.at().checked_sub(first)?;
+        (l < q).then_some(l)
+    };
+    let pattern =
+        |p: usize| -> Option<&[X]> { li.get(*lp.get(p)? as usize..*lp.get(p + 1)? as usize) };
+    // The siblings eliminated before row p, as a mask; None if an outside column is there.
+    let mask = |p: usize| -> Option<u64> {
+        let mut m = 0u64;
+        for &g in pattern(p)? {
+            m |= 1u64 << local(g.at())?;
+        }
+        Some(m)
+    };
+    let lk = local(k)?;
+    let ek = mask(k)?;
+    let e2 = eta * eta;
+    if !(e2 > 4.0 * sb.reg) || !e2.is_finite() {
+        return None;
+    }
+    let (a, b) = (e2 / (e2 - sb.reg), e2 / (e2 + sb.reg));
+    let pk = pattern(k)?;
+    // Every earlier sibling must itself have been isolated (then it got the closed form).
+    let mut sigmas = [0.0f64; SOC_CLOSED_MAX];
+    for (t, &c) in pk.iter().enumerate() {
+        let ec = mask(c.at())?;
+        *sigmas.get_mut(t)? = -2.0 * e2 / soc_st(w, ec, a, b);
+    }
+    let wk = *w.get(lk)?;
+    for ((v, &c), &sg) in row.iter_mut().zip(pk).zip(sigmas.iter()) {
+        let c = c.at();
+        let d_c = 1.0 / *dinv.get(c)?;
+        *v = sg * wk * *w.get(local(c)?)? / d_c;
+    }
+    let dk = if lk == 0 { e2 - sb.reg } else { -(e2 + sb.reg) };
+    Some(dk * soc_st(w, ek | (1u64 << lk), a, b) / soc_st(w, ek, a, b))
+}
+
+/// [`factor`] with the closed-form factorisation of isolated second-order cone blocks
+/// (`soc`, see [`SocBlocks`]).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn factor_soc<X: Idx>(
+    dim: usize,
+    kp: &[X],
+    ki: &[X],
+    kx: &[f64],
+    lp: &[u32],
+    li: &[X],
+    lx: &mut [f64],
+    dinv: &mut [f64],
+    perm: &[X],
+    n: usize,
+    eps: f64,
+    delta: f64,
+    y: &mut [f64],
+    soc: Option<&SocBlocks<'_>>,
 ) -> Option<usize> {
     let mut nreg = 0usize;
     let dim = dim
@@ -266,6 +438,17 @@ pub(crate) fn factor<X: Idx>(
             y[c.at()] = 0.0;
         }
         let sg = if perm[k].at() < n { 1.0 } else { -1.0 };
+        if let Some(sb) = soc {
+            if let Some(d) = soc_row(sb, k, perm, lp, li, dinv, row) {
+                // Counted when elimination would have lost the pivot's sign: the solver
+                // then checks its refinement and watches the step, as after dynamic
+                // regularisation (but does not raise the static regularisation).
+                if !(dk * sg > eps) {
+                    sb.rescued.set(sb.rescued.get() + 1);
+                }
+                dk = d;
+            }
+        }
         if !(dk * sg > eps) {
             if !dk.is_finite() {
                 return None;
@@ -670,5 +853,128 @@ mod tests {
                 assert!((1.0 / dinv[r] - d[r]).abs() < 1e-10 * d[r].abs().max(1.0));
             }
         }
+    }
+
+    /// A dense second-order-cone block `−η²(2wwᵀ − J) − εI` (one cone of dimension `q`, no
+    /// primal rows) in the permutation `perm`: the upper CSC of the permuted matrix.
+    fn soc_block(w: &[f64], eta: f64, eps: f64, perm: &[u32]) -> (Vec<u32>, Vec<u32>, Vec<f64>) {
+        let q = w.len();
+        let m = |r: usize, c: usize| {
+            let j = if r != c {
+                0.0
+            } else if r == 0 {
+                -1.0
+            } else {
+                1.0
+            };
+            -eta * eta * (2.0 * w[r] * w[c] + j) - if r == c { eps } else { 0.0 }
+        };
+        let (mut kp, mut ki, mut kx) = (vec![0u32], Vec::new(), Vec::new());
+        for c in 0..q {
+            for r in 0..=c {
+                ki.push(r as u32);
+                kx.push(m(perm[r] as usize, perm[c] as usize));
+            }
+            kp.push(ki.len() as u32);
+        }
+        (kp, ki, kx)
+    }
+
+    /// The closed form of an isolated cone block (`SocBlocks`) equals elimination where the
+    /// block is well conditioned, and keeps every pivot negative where elimination loses
+    /// one to rounding (counted in `rescued`), while `L D Lᵀ` still reproduces the block.
+    #[test]
+    fn cone_blocks_take_the_closed_form_in_any_order() {
+        let mut rnd = uniform(0x2545_f491_4f6c_dd1d);
+        let mut lost = 0;
+        for case in 0..60 {
+            let q = 2 + case % 5;
+            let big = case % 2 == 1;
+            let scale = if big { 3e4 } else { 2.0 };
+            let mut w: Vec<f64> = (0..q).map(|_| scale * (2.0 * rnd() - 1.0)).collect();
+            w[0] = libm::sqrt(1.0 + w[1..].iter().map(|v| v * v).sum::<f64>());
+            let eta = 0.5 + rnd();
+            let eps = 1e-8;
+            // A random elimination order of the block's rows.
+            let mut perm: Vec<u32> = (0..q as u32).collect();
+            for i in (1..q).rev() {
+                let j = (rnd() * (i + 1) as f64) as usize;
+                perm.swap(i, j.min(i));
+            }
+            let (kp, ki, kx) = soc_block(&w, eta, eps, &perm);
+            let dim = q;
+            let (mut work, mut parent) = (vec![0u32; dim], vec![0u32; dim]);
+            assert!(etree(dim, &kp, &ki, &mut work, &mut parent));
+            let mut lp = vec![0u32; dim + 1];
+            let nnzl = row_counts(dim, &kp, &ki, &parent, &mut work, &mut lp);
+            let mut li = vec![0u32; nnzl];
+            row_pattern(dim, &kp, &ki, &parent, &mut work, &lp, &mut li);
+            let table = [2u32, 0, q as u32];
+            let rescued = core::cell::Cell::new(0);
+            let sb = SocBlocks {
+                n: 0,
+                table: &table,
+                ncones: 1,
+                w: &w,
+                eta: &[eta],
+                reg: eps,
+                rescued: &rescued,
+                last: core::cell::Cell::new(0),
+            };
+            let run = |soc: Option<&SocBlocks<'_>>| {
+                let (mut lx, mut dinv, mut y) = (vec![0.0; nnzl], vec![0.0; dim], vec![0.0; dim]);
+                let nreg = factor_soc(
+                    dim, &kp, &ki, &kx, &lp, &li, &mut lx, &mut dinv, &perm, 0, 1e-13, 2e-7,
+                    &mut y, soc,
+                )
+                .unwrap();
+                (nreg, lx, dinv)
+            };
+            let (nreg_e, lx_e, dinv_e) = run(None);
+            let (nreg_c, lx_c, dinv_c) = run(Some(&sb));
+            assert_eq!(
+                nreg_c, 0,
+                "case {case}: the closed form needs no regularisation"
+            );
+            assert!(dinv_c.iter().all(|&d| d < 0.0), "case {case}: {dinv_c:?}");
+            // L D Lᵀ against the block, relative to its largest entry.
+            let kmax = kx.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let mut dense_l = vec![vec![0.0; dim]; dim];
+            for r in 0..dim {
+                dense_l[r][r] = 1.0;
+                for t in lp[r] as usize..lp[r + 1] as usize {
+                    dense_l[r][li[t] as usize] = lx_c[t];
+                }
+            }
+            for c in 0..dim {
+                for r in 0..=c {
+                    let v: f64 = (0..dim)
+                        .map(|t| dense_l[r][t] * dense_l[c][t] / dinv_c[t])
+                        .sum();
+                    let want = kx[kp[c] as usize + r];
+                    assert!(
+                        (v - want).abs() <= 1e-12 * kmax,
+                        "case {case}: ({r}, {c}) {v} vs {want}"
+                    );
+                }
+            }
+            if big {
+                lost += usize::from(nreg_e > 0);
+            } else {
+                assert_eq!(nreg_e, 0);
+                assert_eq!(rescued.get(), 0);
+                for (a, b) in dinv_e.iter().zip(&dinv_c) {
+                    assert!((a - b).abs() <= 1e-9 * a.abs(), "case {case}: {a} vs {b}");
+                }
+                for (a, b) in lx_e.iter().zip(&lx_c) {
+                    assert!(
+                        (a - b).abs() <= 1e-9 * a.abs().max(1.0),
+                        "case {case}: {a} vs {b}"
+                    );
+                }
+            }
+        }
+        // The ill-conditioned blocks do defeat elimination (the test is not vacuous).
+        assert!(lost >= 5, "elimination lost a pivot in {lost} of 30 blocks");
     }
 }

@@ -510,6 +510,8 @@ pub struct IpmSolver<const F: usize, const I: usize> {
     ready: bool,
     req: Requirement,
     amalg: Amalgamation,
+    /// Closed-form factorisation of isolated cone blocks ([`Self::set_cone_closed_form`]).
+    closed_cones: bool,
 }
 
 impl<const F: usize, const I: usize> Default for IpmSolver<F, I> {
@@ -573,7 +575,18 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
                 sn_flops: 0,
             },
             amalg: Amalgamation::DEFAULT,
+            closed_cones: true,
         }
+    }
+
+    /// Factors each second-order-cone block that is eliminated before its neighbours in
+    /// closed form from its scaling point (the default, `true`), or by elimination like
+    /// every other row (`false`, the behaviour before issue 9 part 11). Near the optimum a
+    /// cone block's condition number exceeds 1/u and elimination leaves one of its pivots as
+    /// rounding noise (docs/solver.md, "Robustness"). Only the scalar factor has the closed
+    /// form; the supernodal one eliminates.
+    pub fn set_cone_closed_form(&mut self, on: bool) {
+        self.closed_cones = on;
     }
 
     /// Sets the supernode partition rule (postorder, relaxed amalgamation) used by the next
@@ -759,6 +772,8 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
             normb: norm_inf(problem.b),
             normq: norm_inf(problem.c),
             nreg: 0,
+            rescued: 0,
+            closed_cones: self.closed_cones,
         };
         let out = st.run(&mut fw, &mut iw, li);
         // Back to the original variables: x = D x̂, s = E⁻¹ ŝ, z = E ẑ / c.
@@ -1438,6 +1453,11 @@ struct State<'p, 'd> {
     normq: f64,
     /// Dynamically regularised pivots of the last factorisation.
     nreg: usize,
+    /// Pivots of the last factorisation that elimination would have lost (wrong sign) and
+    /// the closed form of their cone block gave instead (`ldl::SocBlocks`).
+    rescued: usize,
+    /// Whether isolated cone blocks take the closed form.
+    closed_cones: bool,
 }
 
 impl State<'_, '_> {
@@ -1531,7 +1551,7 @@ impl State<'_, '_> {
         li: &mut [u32],
         identity: bool,
     ) -> bool {
-        match self.factor_once(fw, iw, li) {
+        match self.factor_once(fw, iw, li, !identity) {
             None => false,
             Some(0) => true,
             Some(_) if self.reg >= STATIC_REG_MAX => true,
@@ -1542,13 +1562,22 @@ impl State<'_, '_> {
                     fw.kx[iw.map_xdiag[j] as usize] += self.reg - old;
                 }
                 self.load_cones(fw, iw, identity);
-                self.factor_once(fw, iw, li).is_some()
+                self.factor_once(fw, iw, li, !identity).is_some()
             }
         }
     }
 
-    fn factor_once(&mut self, fw: &mut FWs<'_>, iw: &mut IWs<'_>, li: &mut [u32]) -> Option<usize> {
+    /// One numeric factorisation; `scaled`: the cone blocks hold `−W²` of the current
+    /// scaling (not the initial `−I`), so isolated cone blocks take the closed form.
+    fn factor_once(
+        &mut self,
+        fw: &mut FWs<'_>,
+        iw: &mut IWs<'_>,
+        li: &mut [u32],
+        scaled: bool,
+    ) -> Option<usize> {
         let lay = &self.lay;
+        let rescued = core::cell::Cell::new(0);
         let r = if lay.supernodal {
             let (sy, mut scr) = sn::Sn::split(li, &lay.shape());
             sn::factor(
@@ -1566,7 +1595,17 @@ impl State<'_, '_> {
         } else {
             let (lp, li) = li.split_at((lay.dim + 1).min(li.len()));
             let li = narrow_ref(li, lay.nnz_l);
-            ldl::factor(
+            let soc = ldl::SocBlocks {
+                n: lay.n,
+                table: iw.cones,
+                ncones: lay.ncones,
+                w: fw.w,
+                eta: fw.eta,
+                reg: self.reg,
+                rescued: &rescued,
+                last: core::cell::Cell::new(0),
+            };
+            ldl::factor_soc(
                 lay.dim,
                 iw.kp,
                 iw.ki,
@@ -1580,9 +1619,15 @@ impl State<'_, '_> {
                 DYN_REG_EPS,
                 DYN_REG_DELTA,
                 fw.kb,
+                if scaled && self.closed_cones {
+                    Some(&soc)
+                } else {
+                    None
+                },
             )
         };
         self.nreg = r.unwrap_or(1);
+        self.rescued = rescued.get();
         r
     }
 
@@ -1617,6 +1662,13 @@ impl State<'_, '_> {
         } else {
             kkt_solve2(&k, fw.kb, fw.rhs, fw.xz1)
         }
+    }
+
+    /// The last factorisation may be far from `K`: pivots were regularised dynamically, or
+    /// rescued by the closed form of their cone block. The KKT solves then check their
+    /// refinement, and the step is watched ([`State::run`]).
+    fn unsure(&self) -> bool {
+        self.nreg > 0 || self.rescued > 0
     }
 
     fn degree(&self, table: &[u32]) -> f64 {
@@ -1728,7 +1780,7 @@ impl State<'_, '_> {
         kappa: f64,
     ) -> Option<(f64, f64)> {
         self.newton_rhs(fw, iw, eta_r);
-        if !Self::kkt_solve(fw, iw, li, &self.lay, self.reg, self.nreg > 0) {
+        if !Self::kkt_solve(fw, iw, li, &self.lay, self.reg, self.unsure()) {
             return None;
         }
         self.newton_finish(fw, iw, d_tau, d_kappa, tau, kappa)
@@ -1875,7 +1927,7 @@ impl State<'_, '_> {
         self.put_sb(&mut fw.rhs[n..]);
         self.put_neg_sc(&mut fw.xz1[..n]);
         fw.xz1[n..].fill(0.0);
-        if !Self::kkt_solve2(fw, iw, li, &self.lay, self.reg, self.nreg > 0) {
+        if !Self::kkt_solve2(fw, iw, li, &self.lay, self.reg, self.unsure()) {
             return fail(0, 1.0);
         }
         fw.x.copy_from_slice(&fw.rhs[..n]);
@@ -1958,7 +2010,7 @@ impl State<'_, '_> {
                 status = Some(SolveStatus::NumericalError);
                 break;
             }
-            let guard = self.nreg > 0
+            let guard = self.unsure()
                 && self
                     .check(
                         (REDUCED_TOL_GAP, REDUCED_TOL_GAP),
@@ -1978,7 +2030,7 @@ impl State<'_, '_> {
                 cones::circ(&c, fw.lam, fw.lam, fw.dsv);
             }
             self.newton_rhs(fw, iw, 1.0);
-            if !Self::kkt_solve2(fw, iw, li, &self.lay, self.reg, self.nreg > 0) {
+            if !Self::kkt_solve2(fw, iw, li, &self.lay, self.reg, self.unsure()) {
                 status = Some(SolveStatus::NumericalError);
                 break;
             }
