@@ -18,6 +18,10 @@
 //!   stopping quantities are measured in the original problem;
 //! - static regularisation (ε = 1e-8), dynamic regularisation of tiny pivots and one step of
 //!   iterative refinement against the unregularised matrix;
+//! - second-order-cone blocks eliminated before their neighbours factored in closed form
+//!   from their scaling point (`ipm/ldl.rs`, `SocBlocks`): near the optimum such a block's
+//!   condition number exceeds 1/u and elimination would leave one of its pivots as rounding
+//!   noise ([`IpmSolver::set_cone_closed_form`]; `docs/solver.md`, "Robustness");
 //! - Clarabel's stopping rules (relative feasibility, absolute or relative gap, κ/τ ratio,
 //!   infeasibility certificates, "almost" tolerances on early exit), and its return to the
 //!   previous iterate when a step wrecks the residuals, applied to steps computed on a
