@@ -208,33 +208,6 @@ pub(crate) fn row_pattern<X: Idx, Y: Idx>(
     }
 }
 
-/// Numeric factorisation `K = L D Lᵀ` (`L` by rows in `lp`/`li`/`lx`, `dinv = D⁻¹`).
-///
-/// Row `k` is primal (sign +1) when `perm[k] < n`, else dual (sign −1). `y` is a zeroed
-/// scratch vector of length `dim` and is left zeroed. Returns the number of dynamically
-/// regularised pivots, or `None` if a pivot is not finite.
-#[allow(clippy::too_many_arguments)]
-#[cfg(test)]
-pub(crate) fn factor<X: Idx>(
-    dim: usize,
-    kp: &[X],
-    ki: &[X],
-    kx: &[f64],
-    lp: &[u32],
-    li: &[X],
-    lx: &mut [f64],
-    dinv: &mut [f64],
-    perm: &[X],
-    n: usize,
-    eps: f64,
-    delta: f64,
-    y: &mut [f64],
-) -> Option<usize> {
-    factor_soc(
-        dim, kp, ki, kx, lp, li, lx, dinv, perm, n, eps, delta, y, None,
-    )
-}
-
 /// The second-order-cone blocks of the KKT matrix, for [`factor_soc`]: a block whose rows
 /// are eliminated before any other column touches them is factored in closed form from its
 /// scaling point instead of by elimination. Near the optimum the block `−W² − εI` has a
@@ -382,8 +355,12 @@ fn soc_row<X: Idx>(
     Some(dk * soc_st(w, ek | (1u64 << lk), a, b) / soc_st(w, ek, a, b))
 }
 
-/// [`factor`] with the closed-form factorisation of isolated second-order cone blocks
-/// (`soc`, see [`SocBlocks`]).
+/// Numeric factorisation `K = L D Lᵀ` (`L` by rows in `lp`/`li`/`lx`, `dinv = D⁻¹`).
+///
+/// Row `k` is primal (sign +1) when `perm[k] < n`, else dual (sign −1). `y` is a zeroed
+/// scratch vector of length `dim` and is left zeroed. Isolated second-order cone blocks take
+/// their closed form when `soc` is given (see [`SocBlocks`]). Returns the number of
+/// dynamically regularised pivots, or `None` if a pivot is not finite.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn factor_soc<X: Idx>(
     dim: usize,
@@ -624,8 +601,8 @@ mod tests {
         let mut li = vec![0u32; nnzl];
         row_pattern(dim, kp, ki, &parent, &mut work, &lp, &mut li);
         let (mut lx, mut dinv, mut y) = (vec![0.0; nnzl], vec![0.0; dim], vec![0.0; dim]);
-        let nreg = factor(
-            dim, kp, ki, kx, &lp, &li, &mut lx, &mut dinv, perm, n, 1e-13, 1e-7, &mut y,
+        let nreg = factor_soc(
+            dim, kp, ki, kx, &lp, &li, &mut lx, &mut dinv, perm, n, 1e-13, 1e-7, &mut y, None,
         )
         .unwrap();
         assert_eq!(nreg, 0);
