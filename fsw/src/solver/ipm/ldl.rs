@@ -340,17 +340,17 @@ fn soc_row<X: Idx>(
     let (a, b) = (e2 / (e2 - sb.reg), e2 / (e2 + sb.reg));
     let pk = pattern(k)?;
     // Every earlier sibling must itself have been isolated (then it got the closed form).
-    let mut sigmas = [0.0f64; SOC_CLOSED_MAX];
-    for (t, &c) in pk.iter().enumerate() {
-        let ec = mask(c.at())?;
-        *sigmas.get_mut(t)? = -2.0 * e2 / soc_st(w, ec, a, b);
-    }
+    // The multipliers are all formed before `row` is written, so a `None` leaves it intact.
+    let mut mult = [0.0f64; SOC_CLOSED_MAX];
     let wk = *w.get(lk)?;
-    for ((v, &c), &sg) in row.iter_mut().zip(pk).zip(sigmas.iter()) {
+    for (t, &c) in pk.iter().enumerate() {
         let c = c.at();
+        let sigma = -2.0 * e2 / soc_st(w, mask(c)?, a, b);
         let d_c = 1.0 / *dinv.get(c)?;
-        *v = sg * wk * *w.get(local(c)?)? / d_c;
+        *mult.get_mut(t)? = sigma * wk * *w.get(local(c)?)? / d_c;
     }
+    row.get_mut(..pk.len())?
+        .copy_from_slice(mult.get(..pk.len())?);
     let dk = if lk == 0 { e2 - sb.reg } else { -(e2 + sb.reg) };
     Some(dk * soc_st(w, ek | (1u64 << lk), a, b) / soc_st(w, ek, a, b))
 }
