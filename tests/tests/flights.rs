@@ -345,7 +345,7 @@ fn embedded_solver_agrees_with_clarabel_on_every_solve_of_a_flight_with_infeasib
 }
 
 /// An off-nominal flight whose late SOCPs defeated elimination: `rlv-reference` planned
-/// with 20 nodes. With the cone blocks eliminated (issue 9 part 10) one of its 309 solves
+/// with 20 nodes. With the cone blocks eliminated (issue 9 part 10) one of its 310 solves
 /// ended `AlmostSolved` (`socp_0074`: 3 to 18 cone pivots lost to rounding per late
 /// factorisation); with their closed form (part 11) every solve gets Clarabel's status on
 /// the same problem, `Solved` or `PrimalInfeasible` (docs/solver.md, "Robustness").

@@ -247,18 +247,19 @@ impl SocBlocks<'_> {
     /// scaling point), or `None` for a primal index, another cone kind or a cone too large.
     fn find(&self, o: usize) -> Option<(usize, usize, f64, &[f64])> {
         let r = o.checked_sub(self.n)?;
-        let start = |k: usize| self.table.get(3 * k + 1).map(|&v| v as usize);
-        let holds = |k: usize| -> Option<bool> {
-            Some(start(k)? <= r && r < start(k)? + *self.table.get(3 * k + 2)? as usize)
-        };
-        let mut lo = self.last.get();
-        if holds(lo) != Some(true) {
+        if self.ncones == 0 || self.table.len() < 3 * self.ncones {
+            return None;
+        }
+        // `cone_at` decodes the table (every index below is < ncones).
+        let cone = |k: usize| super::cone_at(self.table, k);
+        let mut lo = self.last.get().min(self.ncones - 1);
+        if !cone(lo).rows().contains(&r) {
             // Last cone starting at or before r.
             let mut hi = self.ncones;
             lo = 0;
             while hi - lo > 1 {
                 let mid = lo + (hi - lo) / 2;
-                if start(mid)? <= r {
+                if cone(mid).start <= r {
                     lo = mid;
                 } else {
                     hi = mid;
@@ -266,16 +267,15 @@ impl SocBlocks<'_> {
             }
             self.last.set(lo);
         }
-        let kind = *self.table.get(3 * lo)?;
-        let (s0, dim) = (start(lo)?, *self.table.get(3 * lo + 2)? as usize);
-        if kind != 2 || r >= s0 + dim || dim > SOC_CLOSED_MAX {
+        let c = cone(lo);
+        if c.kind != super::Kind::Soc || !c.rows().contains(&r) || c.dim > SOC_CLOSED_MAX {
             return None;
         }
         Some((
-            self.n + s0,
-            dim,
+            self.n + c.start,
+            c.dim,
             *self.eta.get(lo)?,
-            self.w.get(s0..s0 + dim)?,
+            self.w.get(c.rows())?,
         ))
     }
 }
@@ -303,7 +303,6 @@ fn soc_st(w: &[f64], f: u64, a: f64, b: f64) -> f64 {
 /// block none of whose rows so far was touched by a column outside the block; `None`
 /// otherwise (the eliminated values stand). Overwrites `row` (row `k`'s multipliers, in the
 /// order of its pattern) and returns the pivot.
-#[allow(clippy::too_many_arguments)]
 fn soc_row<X: Idx>(
     sb: &SocBlocks<'_>,
     k: usize,
