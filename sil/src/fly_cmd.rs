@@ -42,15 +42,16 @@ impl SolverChoice {
 }
 
 /// Workspace of the embedded solver in SIL: doubles. Sized for the planner's largest node
-/// count (`fsw::traj::MAX_NODES` = 64), whose guidance SOCP needs 128 889 (`requirement()`;
-/// its setup peaks at 47 880), plus 10 %, so every `guidance.nodes` a scenario may set fits.
-/// K = 50 needs 100 483, K = 30 59 903.
-pub const EMBEDDED_F: usize = 141_800;
-/// Workspace of the embedded solver in SIL: 32-bit integers. K = 64 guidance needs 51 612
-/// (indices, the ordering and the value maps stored as `u16`, two per integer; the setup's
-/// scratch lives in the float buffer); this is that plus 10 %. K = 50 needs 40 223, K = 30
-/// 23 953.
-pub const EMBEDDED_I: usize = 56_800;
+/// count (`fsw::traj::MAX_NODES` = 64), whose guidance SOCP needs 104 199 (`requirement()`;
+/// its setup peaks at 61 207), plus 10 %, so every `guidance.nodes` a scenario may set fits.
+/// K = 50 needs 81 253, K = 30 48 473 (the scalar factor takes the KKT values in place in
+/// `L`, issue 9 part 12).
+pub const EMBEDDED_F: usize = 114_700;
+/// Workspace of the embedded solver in SIL: 32-bit integers. K = 64 guidance needs 51 076
+/// (the ordering and its inverse as `u16`, the value maps, the cone table and the factor's
+/// structure; the KKT pattern and the setup's other scratch live in the float buffer); this
+/// is that plus 10 %. K = 50 needs 39 813, K = 30 23 723.
+pub const EMBEDDED_I: usize = 56_200;
 /// The embedded solver as the flight software holds it in SIL.
 pub type EmbeddedSolver = IpmSolver<EMBEDDED_F, EMBEDDED_I>;
 

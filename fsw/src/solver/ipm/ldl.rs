@@ -354,18 +354,23 @@ fn soc_row<X: Idx>(
     Some(dk * soc_st(w, ek | (1u64 << lk), a, b) / soc_st(w, ek, a, b))
 }
 
-/// Numeric factorisation `K = L D Lᵀ` (`L` by rows in `lp`/`li`/`lx`, `dinv = D⁻¹`).
+/// Numeric factorisation `K = L D Lᵀ` in place (`L` by rows in `lp`/`li`/`lx`,
+/// `dinv = D⁻¹`).
+///
+/// On entry `lx` holds the strict upper triangle of the permuted `K` where `L` will be:
+/// `K[c, k]` (`c < k`) at the position of `c` in row `k`'s pattern, which contains every
+/// such entry, and 0 at the fill positions; `dinv[k]` holds `K[k, k]` (the tests' `scatter_kkt`
+/// writes that layout from a CSC `K`; the solver's value maps write it directly). Row `k` of `L` only needs column `k` of `K`, which sits in row `k`'s
+/// own slots, so the factor overwrites the values as it goes and no separate copy of `K`
+/// is kept (docs/solver.md, "Workspace", part 12).
 ///
 /// Row `k` is primal (sign +1) when `perm[k] < n`, else dual (sign −1). `y` is a zeroed
 /// scratch vector of length `dim` and is left zeroed. Isolated second-order cone blocks take
 /// their closed form when `soc` is given (see [`SocBlocks`]). Returns the number of
 /// dynamically regularised pivots, or `None` if a pivot is not finite.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn factor_soc<X: Idx>(
+pub(crate) fn factor_in_place<X: Idx>(
     dim: usize,
-    kp: &[X],
-    ki: &[X],
-    kx: &[f64],
     lp: &[u32],
     li: &[X],
     lx: &mut [f64],
@@ -381,30 +386,21 @@ pub(crate) fn factor_soc<X: Idx>(
     let dim = dim
         .min(dinv.len())
         .min(y.len())
-        .min(kp.len().saturating_sub(1))
         .min(lp.len().saturating_sub(1));
     y[..dim].fill(0.0);
     for k in 0..dim {
-        // Column k of the upper triangle into y, the diagonal included (each row index
-        // appears once, so y[k] = 0 + K[k, k], the value the pivot starts from; no row
-        // of this step reads y[k]). No branch per entry.
-        for (&b, &v) in ki[kp[k].at()..kp[k + 1].at()]
-            .iter()
-            .zip(&kx[kp[k].at()..kp[k + 1].at()])
-        {
-            if let Some(t) = y.get_mut(b.at()) {
-                *t += v;
-            }
-        }
-        let mut dk = y[k];
-        y[k] = 0.0;
+        // `K[k, k]`, the value the pivot starts from.
+        let mut dk = dinv[k];
         let (a, b) = (lp[k] as usize, lp[k + 1] as usize);
         let (done, rest) = lx.split_at_mut(a);
         let row = &mut rest[..b - a];
         for (q, &c) in li[a..b].iter().enumerate() {
             let c = c.at();
             let (ca, cb) = (lp[c] as usize, lp[c + 1] as usize);
-            let s = y[c] - sparse_dot(&li[ca..cb], &done[ca..cb], y);
+            // `row[q]` is `K[c, k]` (0 at a fill position); the dot product reads the
+            // entries of `y` this row computed already (row `c`'s pattern is in row `k`'s,
+            // below `c`).
+            let s = row[q] - sparse_dot(&li[ca..cb], &done[ca..cb], y);
             y[c] = s;
             let l = s * dinv[c];
             row[q] = l;
@@ -435,6 +431,66 @@ pub(crate) fn factor_soc<X: Idx>(
         dinv[k] = 1.0 / dk;
     }
     Some(nreg)
+}
+
+/// Writes the upper triangle of a permuted `K` (CSC `kp`/`ki`/`kx`) into the layout
+/// [`factor_in_place`] takes: `lx` zeroed, then `K[c, k]` at `c`'s position in row `k` of
+/// `L` (`lp`/`li`, sorted rows), and `dinv[k] = K[k, k]`. Returns false if an entry has no
+/// position (the pattern is not that of `L`).
+#[cfg(test)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn scatter_kkt<X: Idx, Y: Idx>(
+    dim: usize,
+    kp: &[X],
+    ki: &[X],
+    kx: &[f64],
+    lp: &[u32],
+    li: &[Y],
+    lx: &mut [f64],
+    dinv: &mut [f64],
+) -> bool {
+    lx.fill(0.0);
+    dinv[..dim].fill(0.0);
+    for k in 0..dim {
+        let (a, b) = (lp[k] as usize, lp[k + 1] as usize);
+        for t in kp[k].at()..kp[k + 1].at() {
+            let r = ki[t].at();
+            if r == k {
+                dinv[k] += kx[t];
+                continue;
+            }
+            match li[a..b].binary_search_by(|c| c.at().cmp(&r)) {
+                Ok(q) => lx[a + q] += kx[t],
+                Err(_) => return false,
+            }
+        }
+    }
+    true
+}
+
+/// [`scatter_kkt`] then [`factor_in_place`] (the tests' entry point, from a CSC `K`).
+#[cfg(test)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn factor_soc<X: Idx>(
+    dim: usize,
+    kp: &[X],
+    ki: &[X],
+    kx: &[f64],
+    lp: &[u32],
+    li: &[X],
+    lx: &mut [f64],
+    dinv: &mut [f64],
+    perm: &[X],
+    n: usize,
+    eps: f64,
+    delta: f64,
+    y: &mut [f64],
+    soc: Option<&SocBlocks<'_>>,
+) -> Option<usize> {
+    if !scatter_kkt(dim, kp, ki, kx, lp, li, lx, dinv) {
+        return None;
+    }
+    factor_in_place(dim, lp, li, lx, dinv, perm, n, eps, delta, y, soc)
 }
 
 /// Solves `L D Lᵀ x = b` in place (permuted order).
@@ -549,6 +605,7 @@ fn backward2<X: Idx>(dim: usize, lp: &[u32], li: &[X], lx: &[f64], dinv: &[f64],
 }
 
 /// `y = K x` for symmetric `K` given by its upper triangle.
+#[cfg(test)]
 pub(crate) fn sym_mul<X: Idx>(
     dim: usize,
     kp: &[X],

@@ -38,8 +38,10 @@
 //! [`workspace_u32_len`] give them as `const fn`s once `nnz(L)` is known (for example from
 //! `tools socp`). The setup's scratch (pattern copies, the ordering's elimination graph)
 //! borrows the float array, which holds nothing between solves, so the integer array needs
-//! only the fixed part and the factor's structure. Row indices, the ordering, the KKT
-//! pattern and the value maps are stored as `u16`, two per integer, so `n + m` and the
+//! only the fixed part and the factor's structure. The scalar factor keeps no copy of the
+//! KKT values: they are written into the slots of `L` before each factorisation, and the
+//! refinement forms its products from the problem data. The row indices of `L`, the
+//! ordering and its inverse are stored as `u16`, two per integer, so `n + m` and the
 //! stored KKT entries are limited to [`MAX_SIZE`] (a larger problem is refused with
 //! [`ProblemError::TooLarge`]).
 //!
@@ -122,8 +124,10 @@ const REDUCED_TOL_INFEAS_REL: f64 = 5e-5;
 pub const MAX_SIZE: usize = u16::MAX as usize;
 
 /// Doubles needed by a problem with `n` variables, `m` rows, `ncones` cones, `nnz_a` entries
-/// in `A`, `nnz_p` in `P`'s upper triangle, `nnz_kkt` stored entries in the upper KKT
-/// triangle and `nnz_l` entries in `L`.
+/// in `A`, `nnz_p` in `P`'s upper triangle and `nnz_l` entries in `L`. `nnz_kkt` is the
+/// number of KKT values kept beside `L`: the stored entries of the upper KKT triangle for
+/// the supernodal factor, 0 for the scalar one, which assembles them in place in `L`
+/// ([`Requirement::nnz_kkt`] counts those entries).
 pub const fn workspace_f64_len(
     n: usize,
     m: usize,
@@ -145,13 +149,14 @@ pub const fn workspace_f64_len(
 
 /// 32-bit integers needed (after setup) by a problem with `nnz_a` entries in `A`, `nnz_p` in
 /// `P`'s upper triangle, `nh` entries in the cone blocks of the KKT matrix (a nonnegative or
-/// zero row counts 1, a second-order cone of dimension q counts q(q+1)/2), `nnz_kkt` stored
-/// entries in the upper KKT triangle and `factor_u32` integers of the factor's structure
-/// ([`Requirement::factor_u32_len`]: `n + m + 1 + ⌈nnz(L)/2⌉` for the scalar factor, whose
-/// row pattern is stored as `u16`, the supernodal structure otherwise). The fixed part holds
-/// the KKT pattern, the ordering and the value maps as `u16`, two per integer. The setup's scratch lives in the float array
-/// ([`Requirement::f64_setup_len`]); the supernodal analysis may need a little more here
-/// ([`Requirement::u32_setup_len`]).
+/// zero row counts 1, a second-order cone of dimension q counts q(q+1)/2) and `factor_u32`
+/// integers of the factor's structure ([`Requirement::factor_u32_len`]:
+/// `n + m + 1 + ⌈nnz(L)/2⌉` for the scalar factor, whose row pattern is stored as `u16`, the
+/// supernodal structure otherwise). The fixed part holds the ordering and its inverse as
+/// `u16`, two per integer, the value maps (where each entry of `P`, `A`, the primal
+/// diagonal and the cone blocks goes) and the cone table. The KKT pattern and the setup's
+/// other scratch live in the float array ([`Requirement::f64_setup_len`]); the supernodal
+/// analysis may need a little more here ([`Requirement::u32_setup_len`]).
 #[allow(clippy::too_many_arguments)]
 pub const fn workspace_u32_len(
     n: usize,
@@ -160,10 +165,9 @@ pub const fn workspace_u32_len(
     nnz_a: usize,
     nnz_p: usize,
     nh: usize,
-    nnz_kkt: usize,
     factor_u32: usize,
 ) -> usize {
-    fixed_u32(n, m, ncones, nnz_a, nnz_p, nh, nnz_kkt) + factor_u32
+    fixed_u32(n, m, ncones, nnz_a, nnz_p, nh) + factor_u32
 }
 
 const fn fixed_u32(
@@ -173,21 +177,13 @@ const fn fixed_u32(
     nnz_a: usize,
     nnz_p: usize,
     nh: usize,
-    nnz_kkt: usize,
 ) -> usize {
     let dim = n + m;
-    // kp: dim+1 u16; ki: nnz_kkt u16; perm: dim u16; maps: nnz_a + nnz_p + n + nh u16, each
-    // rounded up to whole u32; cone table: 3 per cone. (The elimination tree, markers and
-    // cursors of the setup live in its scratch; the factor's structure follows the fixed
-    // part.)
-    (dim + 1).div_ceil(2)
-        + nnz_kkt.div_ceil(2)
-        + dim.div_ceil(2)
-        + nnz_a.div_ceil(2)
-        + nnz_p.div_ceil(2)
-        + n.div_ceil(2)
-        + nh.div_ceil(2)
-        + 3 * ncones
+    // perm and iperm: dim u16 each, rounded up to whole u32; the maps: nnz_a + nnz_p + n + nh
+    // u32 (positions in `L`, whose length may exceed 16 bits); cone table: 3 per cone. (The
+    // KKT pattern, the elimination tree, markers and cursors of the setup live in its
+    // scratch; the factor's structure follows the fixed part.)
+    2 * dim.div_ceil(2) + nnz_a + nnz_p + n + nh + 3 * ncones
 }
 
 /// Sizes of one set-up problem.
@@ -218,27 +214,27 @@ impl Layout {
     fn f64_lens(&self) -> [usize; F_SEGMENTS] {
         let (n, m, dim) = (self.n, self.m, self.dim);
         [
-            self.nnz_k,  // kx
-            self.nnz_l,  // lx
-            dim,         // dinv
-            dim,         // rhs
-            3 * dim,     // kb
-            n,           // x
-            m,           // s
-            m,           // z
-            n,           // dx
-            m,           // ds
-            m,           // dz
-            dim,         // xz1
-            n,           // rx
-            m,           // rz
-            m,           // w
-            m,           // lam
-            m,           // dsv
-            self.ncones, // eta
-            n,           // dsc
-            m,           // esc
-            self.nnz_p,  // sp
+            self.nnz_kx(), // kx (supernodal only)
+            self.nnz_l,    // lx
+            dim,           // dinv
+            dim,           // rhs
+            3 * dim,       // kb
+            n,             // x
+            m,             // s
+            m,             // z
+            n,             // dx
+            m,             // ds
+            m,             // dz
+            dim,           // xz1
+            n,             // rx
+            m,             // rz
+            m,             // w
+            m,             // lam
+            m,             // dsv
+            self.ncones,   // eta
+            n,             // dsc
+            m,             // esc
+            self.nnz_p,    // sp
         ]
     }
 
@@ -249,9 +245,15 @@ impl Layout {
             self.ncones,
             self.nnz_a,
             self.nnz_p,
-            self.nnz_k,
+            self.nnz_kx(),
             self.nnz_l,
         )
+    }
+
+    /// KKT values kept beside `L`: the supernodal factor reads them from their own array;
+    /// the scalar factor takes them in place in `L` and `D` (`ldl::factor_in_place`).
+    fn nnz_kx(&self) -> usize {
+        if self.supernodal { self.nnz_k } else { 0 }
     }
 
     fn shape(&self) -> sn::Shape {
@@ -275,15 +277,7 @@ impl Layout {
     }
 
     fn fixed_u32(&self) -> usize {
-        fixed_u32(
-            self.n,
-            self.m,
-            self.ncones,
-            self.nnz_a,
-            self.nnz_p,
-            self.nh,
-            self.nnz_k,
-        )
+        fixed_u32(self.n, self.m, self.ncones, self.nnz_a, self.nnz_p, self.nh)
     }
 }
 
@@ -291,8 +285,12 @@ const F_SEGMENTS: usize = 21;
 
 /// Mutable views of the float workspace.
 struct FWs<'a> {
+    /// KKT values (supernodal factor only; empty for the scalar factor, whose values the
+    /// maps write into `lx` and `dinv`).
     kx: &'a mut [f64],
+    /// `L` (scalar factor: the strict upper KKT triangle before each factorisation).
     lx: &'a mut [f64],
+    /// `D⁻¹` (scalar factor: the KKT diagonal before each factorisation).
     dinv: &'a mut [f64],
     rhs: &'a mut [f64],
     /// KKT-solve scratch (3 dim): the factorisation's zeroed accumulator, the single solve's
@@ -381,18 +379,18 @@ impl<'a> FWs<'a> {
 
 /// Views of the integer workspace (persistent part, then `li`).
 struct IWs<'a> {
-    /// Column pointers of the permuted KKT pattern (`u16`: `nnz_kkt ≤ MAX_SIZE`).
-    kp: &'a mut [u16],
-    /// Row indices of the permuted KKT pattern (`u16`: `n + m ≤ MAX_SIZE`).
-    ki: &'a mut [u16],
-    /// The ordering: `perm[k]` is the original index of permuted row `k`.
+    /// The ordering: `perm[k]` is the original index of permuted row `k` (`u16`:
+    /// `n + m ≤ MAX_SIZE`).
     perm: &'a mut [u16],
-    /// Positions in the KKT values of `A`'s entries, `P`'s, the primal diagonal and the cone
-    /// blocks (`u16`: `nnz_kkt ≤ MAX_SIZE`).
-    map_a: &'a mut [u16],
-    map_p: &'a mut [u16],
-    map_xdiag: &'a mut [u16],
-    map_h: &'a mut [u16],
+    /// Its inverse: `iperm[o]` is the permuted row of original index `o`.
+    iperm: &'a mut [u16],
+    /// Where the values of `A`'s entries, `P`'s, the primal diagonal and the cone blocks go
+    /// ([`Vals::at`]): positions in `[lx | dinv]` (scalar factor) or in the KKT values
+    /// `kx` (supernodal).
+    map_a: &'a mut [u32],
+    map_p: &'a mut [u32],
+    map_xdiag: &'a mut [u32],
+    map_h: &'a mut [u32],
     cones: &'a mut [u32],
     /// The factor's structure after setup (`lp`, `li` or the supernodal structure and its
     /// scratch); scratch during setup.
@@ -404,13 +402,12 @@ impl<'a> IWs<'a> {
         let (n, dim) = (l.n, l.dim);
         let mut r = buf;
         Self {
-            kp: narrow(take(&mut r, (dim + 1).div_ceil(2)), dim + 1),
-            ki: narrow(take(&mut r, l.nnz_k.div_ceil(2)), l.nnz_k),
             perm: narrow(take(&mut r, dim.div_ceil(2)), dim),
-            map_a: narrow(take(&mut r, l.nnz_a.div_ceil(2)), l.nnz_a),
-            map_p: narrow(take(&mut r, l.nnz_p.div_ceil(2)), l.nnz_p),
-            map_xdiag: narrow(take(&mut r, n.div_ceil(2)), n),
-            map_h: narrow(take(&mut r, l.nh.div_ceil(2)), l.nh),
+            iperm: narrow(take(&mut r, dim.div_ceil(2)), dim),
+            map_a: take(&mut r, l.nnz_a),
+            map_p: take(&mut r, l.nnz_p),
+            map_xdiag: take(&mut r, n),
+            map_h: take(&mut r, l.nh),
             cones: take(&mut r, 3 * l.ncones),
             tail: r,
         }
@@ -638,7 +635,8 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
         let ffix = lay.f64_total();
         let ifix = lay.fixed_u32();
         // Scratch: original KKT pattern (dim + 1 + nnz_k), then A by rows (m + 1 + nnz_a) or
-        // the ordering (4 dim + pool ≥ 2 nnz_k + 2 dim) or the permutation map (nnz_k). It
+        // the ordering (4 dim + pool ≥ 2 nnz_k + 2 dim) or the permutation map (nnz_k), the
+        // permuted KKT pattern (dim + 1 + nnz_k) and the analysis' arrays (8 dim + 1). It
         // lives in the float buffer, which holds nothing between solves (every solve loads
         // its data, scaling and iterates afresh), two u32 per f64.
         let dim = lay.dim;
@@ -654,7 +652,7 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
             + lay.nnz_k
             + (6 * dim + order::blocks(dim) + 2 * lay.nnz_k)
                 .max(2 * lay.m + 1 + 2 * lay.nnz_a)
-                .max(lay.nnz_k + 7 * dim);
+                .max(2 * lay.nnz_k + 9 * dim + 2);
         let fmin = ffix.max(scratch_min.div_ceil(2));
         if fmin > F {
             return Err(ProblemError::WorkspaceTooSmall {
@@ -778,6 +776,7 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
             nreg: 0,
             rescued: 0,
             closed_cones: self.closed_cones,
+            identity: true,
         };
         let out = st.run(&mut fw, &mut iw, li);
         // Back to the original variables: x = D x̂, s = E⁻¹ ŝ, z = E ẑ / c.
@@ -996,17 +995,17 @@ fn build_symbolic(
                 for k in pm.colptr[j]..pm.colptr[j + 1] {
                     let r = pm.rowval[k];
                     orow[q] = r as u32;
-                    iw.map_p[k] = q as u16;
+                    iw.map_p[k] = q as u32;
                     if r == j {
                         has_diag = true;
-                        iw.map_xdiag[j] = q as u16;
+                        iw.map_xdiag[j] = q as u32;
                     }
                     q += 1;
                 }
             }
             if !has_diag {
                 orow[q] = j as u32;
-                iw.map_xdiag[j] = q as u16;
+                iw.map_xdiag[j] = q as u32;
                 q += 1;
             }
             ocol[j + 1] = q as u32;
@@ -1018,20 +1017,20 @@ fn build_symbolic(
                 let i = c.start + local;
                 for e in rptr[i] as usize..rptr[i + 1] as usize {
                     orow[q] = rent[2 * e];
-                    iw.map_a[rent[2 * e + 1] as usize] = q as u16;
+                    iw.map_a[rent[2 * e + 1] as usize] = q as u32;
                     q += 1;
                 }
                 match c.kind {
                     Kind::Zero | Kind::Nonneg => {
                         orow[q] = (n + i) as u32;
-                        iw.map_h[h] = q as u16;
+                        iw.map_h[h] = q as u32;
                         h += 1;
                         q += 1;
                     }
                     Kind::Soc => {
                         for r in 0..=local {
                             orow[q] = (n + c.start + r) as u32;
-                            iw.map_h[h] = q as u16;
+                            iw.map_h[h] = q as u32;
                             h += 1;
                             q += 1;
                         }
@@ -1057,13 +1056,20 @@ fn build_symbolic(
     // After the ordering: the map of each pattern entry, the inverse permutation, a column
     // cursor, the minimum-degree order, and for the postorder and the supernode analysis
     // the elimination tree and four more work arrays (plus one).
+    // The permuted KKT pattern (`kp`, `ki`) is only needed by the setup: the factor finds
+    // the values in place and the refinement forms its products from the problem data.
+    if rest.len() < 2 * lay.nnz_k + 9 * dim + 2 {
+        return Err(ProblemError::Backend);
+    }
     let (qmap, rest2) = rest.split_at_mut(lay.nnz_k);
     let (iperm, rest2) = rest2.split_at_mut(dim);
     let (next, rest2) = rest2.split_at_mut(dim);
     let (mdperm, rest2) = rest2.split_at_mut(dim);
-    let awork = &mut rest2[..5 * dim + 1];
-    let scratch_peak = dim + 1 + lay.nnz_k + md_used.max(lay.nnz_k + 8 * dim + 1);
-    permute_pattern(dim, ocol, orow, iw.perm, iperm, next, iw.kp, iw.ki, qmap);
+    let (awork, rest2) = rest2.split_at_mut(5 * dim + 1);
+    let (kp, rest2) = rest2.split_at_mut(dim + 1);
+    let ki = &mut rest2[..lay.nnz_k];
+    let scratch_peak = dim + 1 + lay.nnz_k + md_used.max(2 * lay.nnz_k + 9 * dim + 2);
+    permute_pattern(dim, ocol, orow, iw.perm, iperm, next, kp, ki, qmap);
     let try_sn = relax.min_flop_width.is_finite();
     let mut supernodal = false;
     let mut analysed = (sn::Shape::default(), sn::Stats::default());
@@ -1076,7 +1082,7 @@ fn build_symbolic(
             let (w2, r) = r.split_at_mut(dim);
             let (w3, r) = r.split_at_mut(dim);
             let post = &mut r[..dim];
-            if !ldl::etree(dim, iw.kp, iw.ki, w1, parent) {
+            if !ldl::etree(dim, kp, ki, w1, parent) {
                 return Err(ProblemError::Backend);
             }
             sn::postorder(dim, parent, w1, w2, w3, post);
@@ -1086,32 +1092,25 @@ fn build_symbolic(
             for k in 0..dim {
                 iw.perm[k] = mdperm[post[k] as usize] as u16;
             }
-            permute_pattern(dim, ocol, orow, iw.perm, iperm, next, iw.kp, iw.ki, qmap);
+            permute_pattern(dim, ocol, orow, iw.perm, iperm, next, kp, ki, qmap);
         }
-        analysed =
-            sn::analyse(dim, iw.kp, iw.ki, awork, relax).map_err(|_| ProblemError::Backend)?;
+        analysed = sn::analyse(dim, kp, ki, awork, relax).map_err(|_| ProblemError::Backend)?;
         supernodal = analysed.1.flop_width >= relax.min_flop_width;
         if !supernodal && relax.postorder {
             for (d, &s) in iw.perm.iter_mut().zip(mdperm.iter()) {
                 *d = s as u16;
             }
-            permute_pattern(dim, ocol, orow, iw.perm, iperm, next, iw.kp, iw.ki, qmap);
+            permute_pattern(dim, ocol, orow, iw.perm, iperm, next, kp, ki, qmap);
         }
     }
-    for v in iw
-        .map_a
-        .iter_mut()
-        .chain(iw.map_p.iter_mut())
-        .chain(iw.map_xdiag.iter_mut())
-        .chain(iw.map_h.iter_mut())
-    {
-        *v = qmap[*v as usize] as u16;
+    for k in 0..dim {
+        iw.iperm[iw.perm[k] as usize] = k as u16;
     }
     // The factor's structure, at the start of the tail (the scratch above is dead now).
     let fixed = lay.fixed_u32();
     let tl = tail.len();
     let (shape, stats) = if supernodal {
-        sn::symbolic(dim, iw.kp, iw.ki, tail, relax).map_err(|e| match e {
+        sn::symbolic(dim, kp, ki, tail, relax).map_err(|e| match e {
             sn::SymError::TooSmall(need) => ProblemError::WorkspaceTooSmall {
                 needed: 4 * (fixed + need),
                 available: 4 * (fixed + tl),
@@ -1128,6 +1127,8 @@ fn build_symbolic(
                 available: 4 * (fixed + tl),
             });
         }
+        // The maps point into the KKT values.
+        compose_maps(iw, qmap);
         return Ok(Symbolic {
             tail_peak: stats.peak.max(shape.len()),
             scratch_peak,
@@ -1139,16 +1140,17 @@ fn build_symbolic(
     }
     // Scalar factor: the elimination tree, then the row patterns of `L`. `lp` and the
     // pattern of `L` go to the start of the tail, the tree and a marker to the (dead)
-    // scratch.
-    if tl < dim + 1 || scratch.len() < 2 * dim {
+    // original pattern's scratch (`ocol` has dim + 1 entries, `orow` nnz_k ≥ dim: every
+    // column has its diagonal).
+    if tl < dim + 1 || orow.len() < dim {
         return Err(ProblemError::Backend);
     }
     let (lp, head) = tail.split_at_mut(dim + 1);
-    let (mark, parent) = scratch[..2 * dim].split_at_mut(dim);
-    if !ldl::etree(dim, iw.kp, iw.ki, mark, parent) {
+    let (mark, parent) = (&mut ocol[..dim], &mut orow[..dim]);
+    if !ldl::etree(dim, kp, ki, mark, parent) {
         return Err(ProblemError::Backend);
     }
-    let nnz_l = ldl::row_counts(dim, iw.kp, iw.ki, parent, mark, lp);
+    let nnz_l = ldl::row_counts(dim, kp, ki, parent, mark, lp);
     // The pattern of `L` is stored as u16, two per u32.
     let li_u32 = nnz_l.div_ceil(2);
     if li_u32 > head.len() {
@@ -1158,8 +1160,34 @@ fn build_symbolic(
         });
     }
     let li = narrow(&mut head[..li_u32], nnz_l);
-    ldl::row_pattern(dim, iw.kp, iw.ki, parent, mark, lp, li);
+    ldl::row_pattern(dim, kp, ki, parent, mark, lp, li);
     let li = &*li;
+    // Each KKT entry's place for the in-place factor: `K[r, k]` (r < k) at r's position in
+    // row k of `L`, which holds it (the row pattern starts from column k of `K`), and
+    // `K[k, k]` at `dinv[k]`, after `L` (position nnz_l + k). `ki` is overwritten with the
+    // places, `mark` holds the positions of the current row's columns.
+    for k in 0..dim {
+        let (a, b) = (lp[k] as usize, lp[k + 1] as usize);
+        for (q, &c) in li[a..b].iter().enumerate() {
+            mark[c as usize] = (a + q) as u32;
+        }
+        for t in kp[k] as usize..kp[k + 1] as usize {
+            let r = ki[t] as usize;
+            ki[t] = if r == k {
+                (nnz_l + k) as u32
+            } else {
+                let q = mark[r] as usize;
+                if q < a || q >= b || li[q] as usize != r {
+                    return Err(ProblemError::Backend);
+                }
+                q as u32
+            };
+        }
+    }
+    for t in qmap.iter_mut() {
+        *t = ki[*t as usize];
+    }
+    compose_maps(iw, qmap);
     let (mut flops, mut max_row) = (0usize, 0usize);
     for k in 0..dim {
         let (a, b) = (lp[k] as usize, lp[k + 1] as usize);
@@ -1182,6 +1210,20 @@ fn build_symbolic(
         supernodal,
         scalar_flops: flops,
     })
+}
+
+/// The value maps, which hold positions in the original KKT pattern after the pattern is
+/// built, composed with `qmap` (original position → where the value goes).
+fn compose_maps(iw: &mut IWs<'_>, qmap: &[u32]) {
+    for v in iw
+        .map_a
+        .iter_mut()
+        .chain(iw.map_p.iter_mut())
+        .chain(iw.map_xdiag.iter_mut())
+        .chain(iw.map_h.iter_mut())
+    {
+        *v = qmap.get(*v as usize).copied().unwrap_or(u32::MAX);
+    }
 }
 
 /// What [`build_symbolic`] found.
@@ -1212,8 +1254,8 @@ fn permute_pattern(
     perm: &[u16],
     iperm: &mut [u32],
     next: &mut [u32],
-    kp: &mut [u16],
-    ki: &mut [u16],
+    kp: &mut [u32],
+    ki: &mut [u32],
     qmap: &mut [u32],
 ) {
     for k in 0..dim {
@@ -1232,16 +1274,14 @@ fn permute_pattern(
     for j in 0..dim {
         kp[j + 1] += kp[j];
     }
-    for (c, &p) in next.iter_mut().zip(&kp[..dim]) {
-        *c = u32::from(p);
-    }
+    next[..dim].copy_from_slice(&kp[..dim]);
     for j in 0..dim {
         for t in ocol[j] as usize..ocol[j + 1] as usize {
             let i = orow[t] as usize;
             let (pi, pj) = (iperm[i], iperm[j]);
             let (r, col) = (pi.min(pj), pi.max(pj) as usize);
             let pos = next[col] as usize;
-            ki[pos] = r as u16;
+            ki[pos] = r;
             qmap[t] = pos as u32;
             next[col] += 1;
         }
@@ -1462,6 +1502,8 @@ struct State<'p, 'd> {
     rescued: usize,
     /// Whether isolated cone blocks take the closed form.
     closed_cones: bool,
+    /// The cone blocks of the last loaded KKT matrix are `−I` (initial point), not `−W²`.
+    identity: bool,
 }
 
 impl State<'_, '_> {
@@ -1506,35 +1548,54 @@ impl State<'_, '_> {
         (0..nc).map(move |k| cone_at(table, k))
     }
 
-    /// Writes `P`, `A` and the static regularisation of the primal block into the KKT values.
-    fn load_data(&self, fw: &mut FWs<'_>, iw: &IWs<'_>) {
-        fw.kx.fill(0.0);
+    /// Writes the KKT matrix for the next factorisation: `P`, `A`, the static
+    /// regularisation of the primal block and the cone blocks (`−WᵀW`, or `−I` when
+    /// `identity`) minus the static regularisation. The scalar factor overwrites its values,
+    /// so this runs before every factorisation; it is a scatter of `nnz(KKT)` values.
+    fn load_kkt(&mut self, fw: &mut FWs<'_>, iw: &IWs<'_>, identity: bool) {
+        self.identity = identity;
+        let mut v = Vals {
+            kx: &mut *fw.kx,
+            lx: &mut *fw.lx,
+            dinv: &mut *fw.dinv,
+            supernodal: self.lay.supernodal,
+        };
+        v.zero();
         if let Some(p) = &self.pr.p {
-            for (k, &v) in p.nzval.iter().enumerate() {
-                fw.kx[iw.map_p[k] as usize] += v;
+            for (&t, &pv) in iw.map_p.iter().zip(p.nzval) {
+                if let Some(slot) = v.at(t) {
+                    *slot += pv;
+                }
             }
         }
-        for j in 0..self.lay.n {
-            fw.kx[iw.map_xdiag[j] as usize] += self.reg;
+        for &t in iw.map_xdiag.iter() {
+            if let Some(slot) = v.at(t) {
+                *slot += self.reg;
+            }
         }
         let a = &self.pr.a;
         for j in 0..a.n {
-            for k in a.colptr[j]..a.colptr[j + 1] {
-                fw.kx[iw.map_a[k] as usize] = self.e[a.rowval[k]] * a.nzval[k] * self.d[j];
+            let dj = self.d[j];
+            let (lo, hi) = (a.colptr[j], a.colptr[j + 1]);
+            let (rows, vals) = (&a.rowval[lo..hi], &a.nzval[lo..hi]);
+            for ((&i, &av), &t) in rows
+                .iter()
+                .zip(vals)
+                .zip(iw.map_a.get(lo..hi).unwrap_or(&[]))
+            {
+                if let Some(slot) = v.at(t) {
+                    *slot = self.e[i] * av * dj;
+                }
             }
         }
-    }
-
-    /// Writes the cone blocks (`−WᵀW`, or `−I` when `identity`) minus the static
-    /// regularisation into the KKT values.
-    fn load_cones(&self, fw: &mut FWs<'_>, iw: &IWs<'_>, identity: bool) {
         let mut h = 0usize;
         let reg = self.reg;
         for (k, c) in self.cones(iw.cones).enumerate() {
-            let map = &iw.map_h[h..h + c.h_entries()];
-            let kx = &mut *fw.kx;
-            let mut put = |t: usize, diag: bool, v: f64| {
-                kx[map[t] as usize] = if diag { v - reg } else { v };
+            let map = iw.map_h.get(h..h + c.h_entries()).unwrap_or(&[]);
+            let mut put = |t: usize, diag: bool, val: f64| {
+                if let Some(slot) = map.get(t).and_then(|&t| v.at(t)) {
+                    *slot = if diag { val - reg } else { val };
+                }
             };
             if identity {
                 cones::write_neg_identity(&c, &mut put);
@@ -1545,9 +1606,9 @@ impl State<'_, '_> {
         }
     }
 
-    /// Factors the KKT matrix; if pivots needed dynamic regularisation, raises the static
-    /// regularisation (primal diagonal now, dual diagonal via the caller's next
-    /// `load_cones`) and refactors once. Returns false on a non-finite factor.
+    /// Loads and factors the KKT matrix; if pivots needed dynamic regularisation, raises
+    /// the static regularisation and loads and refactors once. Returns false on a
+    /// non-finite factor.
     fn factor(
         &mut self,
         fw: &mut FWs<'_>,
@@ -1555,17 +1616,14 @@ impl State<'_, '_> {
         li: &mut [u32],
         identity: bool,
     ) -> bool {
+        self.load_kkt(fw, iw, identity);
         match self.factor_once(fw, iw, li, !identity) {
             None => false,
             Some(0) => true,
             Some(_) if self.reg >= STATIC_REG_MAX => true,
             Some(_) => {
-                let old = self.reg;
-                self.reg = (10.0 * old).min(STATIC_REG_MAX);
-                for j in 0..self.lay.n {
-                    fw.kx[iw.map_xdiag[j] as usize] += self.reg - old;
-                }
-                self.load_cones(fw, iw, identity);
+                self.reg = (10.0 * self.reg).min(STATIC_REG_MAX);
+                self.load_kkt(fw, iw, identity);
                 self.factor_once(fw, iw, li, !identity).is_some()
             }
         }
@@ -1609,11 +1667,8 @@ impl State<'_, '_> {
                 rescued: &rescued,
                 last: core::cell::Cell::new(0),
             };
-            ldl::factor_soc(
+            ldl::factor_in_place(
                 lay.dim,
-                iw.kp,
-                iw.ki,
-                fw.kx,
                 lp,
                 li,
                 fw.lx,
@@ -1637,29 +1692,15 @@ impl State<'_, '_> {
 
     /// Solves `K sol = rhs` for `fw.rhs` (original ordering; the solution overwrites it); see
     /// [`kkt_solve`].
-    fn kkt_solve(
-        fw: &mut FWs<'_>,
-        iw: &IWs<'_>,
-        li: &[u32],
-        lay: &Layout,
-        reg: f64,
-        checked: bool,
-    ) -> bool {
-        let k = Kkt::of([fw.kx, fw.lx, fw.dinv], iw, li, lay, reg);
+    fn kkt_solve(&self, fw: &mut FWs<'_>, iw: &IWs<'_>, li: &[u32], checked: bool) -> bool {
+        let k = Kkt::of(self, [fw.lx, fw.dinv, fw.w, fw.eta], iw, li);
         kkt_solve(&k, fw.kb, fw.rhs, checked)
     }
 
     /// Solves `K sol = rhs` for the two right-hand sides `fw.rhs` and `fw.xz1` (each
     /// overwritten by its solution); see [`kkt_solve2`].
-    fn kkt_solve2(
-        fw: &mut FWs<'_>,
-        iw: &IWs<'_>,
-        li: &[u32],
-        lay: &Layout,
-        reg: f64,
-        checked: bool,
-    ) -> bool {
-        let k = Kkt::of([fw.kx, fw.lx, fw.dinv], iw, li, lay, reg);
+    fn kkt_solve2(&self, fw: &mut FWs<'_>, iw: &IWs<'_>, li: &[u32], checked: bool) -> bool {
+        let k = Kkt::of(self, [fw.lx, fw.dinv, fw.w, fw.eta], iw, li);
         if checked {
             // After dynamic regularisation: the measured rule, one column at a time.
             kkt_solve(&k, fw.kb, fw.rhs, true) && kkt_solve(&k, fw.kb, fw.xz1, true)
@@ -1784,7 +1825,7 @@ impl State<'_, '_> {
         kappa: f64,
     ) -> Option<(f64, f64)> {
         self.newton_rhs(fw, iw, eta_r);
-        if !Self::kkt_solve(fw, iw, li, &self.lay, self.reg, self.unsure()) {
+        if !self.kkt_solve(fw, iw, li, self.unsure()) {
             return None;
         }
         self.newton_finish(fw, iw, d_tau, d_kappa, tau, kappa)
@@ -1920,9 +1961,7 @@ impl State<'_, '_> {
             iterations: it,
             tau,
         };
-        self.load_data(fw, iw);
         // Initial point: identity scaling, two solves (Clarabel's symmetric initialisation).
-        self.load_cones(fw, iw, true);
         if !self.factor(fw, iw, li, true) {
             return fail(0, 1.0);
         }
@@ -1931,7 +1970,7 @@ impl State<'_, '_> {
         self.put_sb(&mut fw.rhs[n..]);
         self.put_neg_sc(&mut fw.xz1[..n]);
         fw.xz1[n..].fill(0.0);
-        if !Self::kkt_solve2(fw, iw, li, &self.lay, self.reg, self.unsure()) {
+        if !self.kkt_solve2(fw, iw, li, self.unsure()) {
             return fail(0, 1.0);
         }
         fw.x.copy_from_slice(&fw.rhs[..n]);
@@ -2009,7 +2048,6 @@ impl State<'_, '_> {
                 status = Some(SolveStatus::NumericalError);
                 break;
             }
-            self.load_cones(fw, iw, false);
             if !self.factor(fw, iw, li, false) {
                 status = Some(SolveStatus::NumericalError);
                 break;
@@ -2034,7 +2072,7 @@ impl State<'_, '_> {
                 cones::circ(&c, fw.lam, fw.lam, fw.dsv);
             }
             self.newton_rhs(fw, iw, 1.0);
-            if !Self::kkt_solve2(fw, iw, li, &self.lay, self.reg, self.unsure()) {
+            if !self.kkt_solve2(fw, iw, li, self.unsure()) {
                 status = Some(SolveStatus::NumericalError);
                 break;
             }
@@ -2152,31 +2190,72 @@ enum Fac<'a> {
     Sn(sn::Sn<'a>),
 }
 
-/// The factored KKT system, borrowed for the solves.
+/// Where [`State::load_kkt`] writes the KKT values: the maps' positions index `[lx | dinv]`
+/// for the scalar factor (which takes `K` in place) and `kx` for the supernodal one.
+struct Vals<'a> {
+    kx: &'a mut [f64],
+    lx: &'a mut [f64],
+    dinv: &'a mut [f64],
+    supernodal: bool,
+}
+
+impl Vals<'_> {
+    fn zero(&mut self) {
+        if self.supernodal {
+            self.kx.fill(0.0);
+        } else {
+            self.lx.fill(0.0);
+            self.dinv.fill(0.0);
+        }
+    }
+
+    #[inline(always)]
+    fn at(&mut self, t: u32) -> Option<&mut f64> {
+        let t = t as usize;
+        if self.supernodal {
+            self.kx.get_mut(t)
+        } else if t < self.lx.len() {
+            self.lx.get_mut(t)
+        } else {
+            self.dinv.get_mut(t - self.lx.len())
+        }
+    }
+}
+
+/// The factored KKT system, borrowed for the solves, with what its refinement products need
+/// (the scaled problem data and the cone blocks' scaling: the KKT values themselves are
+/// consumed by the in-place factor).
 struct Kkt<'a> {
     dim: usize,
     n: usize,
     reg: f64,
-    kp: &'a [u16],
-    ki: &'a [u16],
-    kx: &'a [f64],
     fac: Fac<'a>,
     lx: &'a [f64],
     dinv: &'a [f64],
     perm: &'a [u16],
+    iperm: &'a [u16],
+    /// The scaled `P` (upper triangle) and the original `A`, scaled on the fly (`E A D`).
+    p: Option<super::CscMatrix<'a>>,
+    a: super::CscMatrix<'a>,
+    d: &'a [f64],
+    e: &'a [f64],
+    cones: &'a [u32],
+    ncones: usize,
+    w: &'a [f64],
+    eta: &'a [f64],
+    /// The cone blocks are `−I` (initial point), else `−W²`.
+    identity: bool,
 }
 
 impl<'a> Kkt<'a> {
-    /// `[kx, lx, dinv]` are the KKT values, the factor and the inverse pivots.
-    fn of(f: [&'a [f64]; 3], iw: &'a IWs<'_>, li: &'a [u32], lay: &Layout, reg: f64) -> Self {
-        let [kx, lx, dinv] = f;
+    /// `[lx, dinv, w, eta]` are the factor, the inverse pivots and the cones' scaling.
+    fn of(st: &'a State<'_, '_>, f: [&'a [f64]; 4], iw: &'a IWs<'_>, li: &'a [u32]) -> Self {
+        let [lx, dinv, w, eta] = f;
+        let lay = &st.lay;
         Self {
             dim: lay.dim,
             n: lay.n,
-            reg,
-            kp: iw.kp,
-            ki: iw.ki,
-            kx,
+            reg: st.reg,
             fac: if lay.supernodal {
                 Fac::Sn(sn::Sn::view(li, &lay.shape()))
             } else {
@@ -2189,6 +2268,16 @@ impl<'a> Kkt<'a> {
             lx,
             dinv,
             perm: iw.perm,
+            iperm: iw.iperm,
+            p: st.pr.p,
+            a: st.pr.a,
+            d: st.d,
+            e: st.e,
+            cones: iw.cones,
+            ncones: lay.ncones,
+            w,
+            eta,
+            identity: st.identity,
         }
     }
 
@@ -2220,11 +2309,91 @@ impl<'a> Kkt<'a> {
             Fac::Sn(f) => sn::solve_perm2(&f, self.lx, &dinv[..dim], &perm[..dim], b0, b1, x),
         }
     }
+}
 
-    /// Sign of the regularisation of permuted row `k` (+1 primal, −1 dual).
-    #[inline(always)]
-    fn sign(&self, pk: usize) -> f64 {
-        if pk < self.n { 1.0 } else { -1.0 }
+/// `out = K src` in the permuted order (`src`, `out` of length `dim`), `K` without its
+/// static regularisation: `[P Âᵀ; Â −H]` with `Â = E A D` and `H` the cone blocks (`W²`, or
+/// `I` at the initial point), formed from the problem data and the scaling as
+/// [`State::load_kkt`] writes them (the KKT values are consumed by the in-place factor).
+fn kkt_mul(k: &Kkt<'_>, src: &[f64], out: &mut [f64]) {
+    let (n, dim) = (k.n, k.dim.min(src.len()).min(out.len()).min(k.iperm.len()));
+    let (ip, src, out) = (&k.iperm[..dim], &src[..dim], &mut out[..dim]);
+    out.fill(0.0);
+    if let Some(p) = &k.p {
+        for j in 0..p.n.min(n) {
+            let pj = ip[j] as usize;
+            let xj = src[pj];
+            let mut acc = 0.0;
+            for t in p.colptr[j]..p.colptr[j + 1] {
+                let (i, v) = (p.rowval[t], p.nzval[t]);
+                if i == j {
+                    acc += v * xj;
+                } else {
+                    let pi = ip[i] as usize;
+                    out[pi] += v * xj;
+                    acc += v * src[pi];
+                }
+            }
+            out[pj] += acc;
+        }
+    }
+    let a = &k.a;
+    let ipd = &ip[n.min(dim)..];
+    for j in 0..a.n.min(n) {
+        let pj = ip[j] as usize;
+        let dj = k.d[j];
+        let xj = src[pj] * dj;
+        let mut acc = 0.0;
+        let (lo, hi) = (a.colptr[j], a.colptr[j + 1]);
+        for (&i, &av) in a.rowval[lo..hi].iter().zip(&a.nzval[lo..hi]) {
+            let q = ipd[i] as usize;
+            let ae = k.e[i] * av;
+            out[q] += ae * xj;
+            acc += ae * src[q];
+        }
+        out[pj] += dj * acc;
+    }
+    for c in (0..k.ncones).map(|t| (t, cone_at(k.cones, t))) {
+        let (t, c) = c;
+        let rows = c.rows();
+        match c.kind {
+            Kind::Zero => {}
+            Kind::Nonneg => {
+                for i in rows {
+                    let q = ip[n + i] as usize;
+                    let h = if k.identity { 1.0 } else { k.w[i] * k.w[i] };
+                    out[q] -= h * src[q];
+                }
+            }
+            Kind::Soc if k.identity => {
+                for i in rows {
+                    let q = ip[n + i] as usize;
+                    out[q] -= src[q];
+                }
+            }
+            Kind::Soc => {
+                // −H v from the upper triangle, each entry formed as `cones::write_neg_h`
+                // writes it (the rank-one form `−η²(2w(wᵀv) + Jv)` rounds differently and
+                // measurably hurts the late iterations of ill-conditioned cones).
+                let e2 = k.eta[t] * k.eta[t];
+                let w = k.w.get(rows.clone()).unwrap_or(&[]);
+                let base = n + c.start;
+                for (col, &wc) in w.iter().enumerate() {
+                    let qc = ip[base + col] as usize;
+                    let xc = src[qc];
+                    let mut acc = 0.0;
+                    for (row, &wr) in w[..col].iter().enumerate() {
+                        let qr = ip[base + row] as usize;
+                        let v = -e2 * (2.0 * wr * wc);
+                        out[qr] += v * xc;
+                        acc += v * src[qr];
+                    }
+                    let jd = if col == 0 { -1.0 } else { 1.0 };
+                    acc += -e2 * (2.0 * wc * wc + jd) * xc;
+                    out[qc] += acc;
+                }
+            }
+        }
     }
 }
 
@@ -2250,13 +2419,11 @@ fn kkt_solve(k: &Kkt<'_>, kb: &mut [f64], rhs: &mut [f64], checked: bool) -> boo
     let normb = norm_inf(rhs);
     let tol = IR_ABSTOL + IR_RELTOL * normb;
     let residual = |src: &[f64], pr: &mut [f64], rhs: &[f64]| -> f64 {
-        ldl::sym_mul(dim, k.kp, k.ki, k.kx, src, pr);
+        // The product with K itself, without the static regularisation.
+        kkt_mul(k, src, pr);
         let mut nr = 0.0f64;
-        for ((p, &pk), &sv) in pr.iter_mut().zip(&k.perm[..dim]).zip(src) {
-            let pk = pk as usize;
-            // Remove the static regularisation: K_true = K − sign·ε on the diagonal.
-            let kv = *p - k.sign(pk) * k.reg * sv;
-            let r = rhs.get(pk).copied().unwrap_or(0.0) - kv;
+        for (p, &pk) in pr.iter_mut().zip(&k.perm[..dim]) {
+            let r = rhs.get(pk as usize).copied().unwrap_or(0.0) - *p;
             *p = r;
             nr = nr.max(r.abs());
         }

@@ -524,10 +524,11 @@ fn layout_matches_const_fn_sizes() {
     let req = solver.requirement();
     assert_eq!(
         req.f64_len,
-        workspace_f64_len(
-            lay.n, lay.m, lay.ncones, lay.nnz_a, lay.nnz_p, lay.nnz_k, lay.nnz_l
-        )
+        workspace_f64_len(lay.n, lay.m, lay.ncones, lay.nnz_a, lay.nnz_p, 0, lay.nnz_l)
     );
+    // The scalar factor keeps no KKT values: they are written in place in `L` and `D`.
+    assert!(!lay.supernodal);
+    assert_eq!(lay.f64_lens()[0], 0);
     assert_eq!(
         req.u32_len,
         workspace_u32_len(
@@ -537,7 +538,6 @@ fn layout_matches_const_fn_sizes() {
             lay.nnz_a,
             lay.nnz_p,
             lay.nh,
-            lay.nnz_k,
             req.factor_u32_len
         )
     );
@@ -546,7 +546,12 @@ fn layout_matches_const_fn_sizes() {
     let mut ibuf = [0u32; 256];
     let iw = IWs::carve(&mut ibuf, &lay);
     assert_eq!(256 - iw.tail.len(), lay.fixed_u32());
-    assert_eq!(iw.ki.len(), lay.nnz_k);
     assert_eq!(iw.perm.len(), lay.dim);
-    assert_eq!(iw.kp.len(), lay.dim + 1);
+    assert_eq!(iw.iperm.len(), lay.dim);
+    assert_eq!(iw.map_h.len(), lay.nh);
+    // The inverse ordering (in the solver's own workspace) is the ordering's inverse.
+    let iw = IWs::carve(&mut solver.ibuf, &lay);
+    for (k, &o) in iw.perm.iter().enumerate() {
+        assert_eq!(iw.iperm[o as usize] as usize, k);
+    }
 }
