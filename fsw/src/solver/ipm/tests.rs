@@ -555,3 +555,166 @@ fn layout_matches_const_fn_sizes() {
         assert_eq!(iw.iperm[o as usize] as usize, k);
     }
 }
+
+/// The refinement's product (`kkt_mul`, formed from the problem data and the cone scaling)
+/// is the product with the matrix the in-place factor receives (`load_kkt` through the value
+/// maps into `L` and `D`), and both are `K` assembled densely from the data: `[P Âᵀ; Â −H]`
+/// with `Â = E A D`, `H` = 0 (zero cone), `diag(w²)` (orthant), `η²(2wwᵀ − J)` (second-order
+/// cones) or `I` at the initial point, without the static regularisation.
+#[test]
+fn refinement_product_is_the_matrix_the_in_place_factor_receives() {
+    extern crate std;
+    use std::vec::Vec;
+    // n = 4; rows: zero (1), orthant (2), SOC(3), SOC(4): m = 10. Every row has entries.
+    let pcol = [0usize, 1, 3, 4, 6];
+    let prow = [0usize, 0, 1, 2, 1, 3];
+    let pval = [2.0, 0.3, 1.5, 0.7, -0.2, 1.1];
+    let mut acol = std::vec![0usize];
+    let (mut arow, mut aval) = (Vec::new(), Vec::new());
+    let mut rnd = super::testgen::uniform(17);
+    for j in 0..4 {
+        for i in 0..10 {
+            if (i + j) % 3 != 1 || i == j {
+                arow.push(i);
+                aval.push(rnd() - 0.5);
+            }
+        }
+        acol.push(arow.len());
+    }
+    let p = CscMatrix {
+        m: 4,
+        n: 4,
+        colptr: &pcol,
+        rowval: &prow,
+        nzval: &pval,
+    };
+    let a = CscMatrix {
+        m: 10,
+        n: 4,
+        colptr: &acol,
+        rowval: &arow,
+        nzval: &aval,
+    };
+    let cones = [
+        Cone::Zero(1),
+        Cone::Nonnegative(2),
+        Cone::SecondOrder(3),
+        Cone::SecondOrder(4),
+    ];
+    let b = [0.0, 1.0, 1.0, 2.0, 0.1, 0.2, 3.0, 0.1, -0.2, 0.3];
+    let prob = ConicProblem {
+        p: Some(p),
+        c: &[1.0, -1.0, 0.5, 0.0],
+        a,
+        b: &b,
+        cones: &cones,
+    };
+    let mut solver = Small::new();
+    solver.setup(&prob).unwrap();
+    let lay = solver.layout;
+    assert!(!lay.supernodal);
+    let (n, m, dim) = (lay.n, lay.m, lay.dim);
+    let d: Vec<f64> = (0..n).map(|_| 0.5 + rnd()).collect();
+    let e: Vec<f64> = (0..m).map(|_| 0.5 + rnd()).collect();
+    let mut fw = FWs::carve(&mut solver.fbuf, &lay);
+    let mut iw = IWs::carve(&mut solver.ibuf, &lay);
+    let tail = core::mem::take(&mut iw.tail);
+    let li = &tail[..lay.factor_u32()];
+    for (wi, v) in fw.w.iter_mut().zip(0..) {
+        *wi = if v == 3 || v == 6 { 30.0 } else { rnd() - 0.5 };
+    }
+    fw.eta[..lay.ncones].copy_from_slice(&[1.0, 1.0, 0.7, 1.9]);
+    let reg = 1e-3;
+    for identity in [true, false] {
+        let mut st = State {
+            lay,
+            pr: &prob,
+            settings: solver.settings,
+            info: Info::default(),
+            reg,
+            d: &d,
+            e: &e,
+            cscale: 1.0,
+            normb: 1.0,
+            normq: 1.0,
+            nreg: 0,
+            rescued: 0,
+            closed_cones: true,
+            identity: !identity,
+        };
+        st.load_kkt(&mut fw, &iw, identity);
+        assert_eq!(st.identity, identity);
+        // Dense K in the original order, from the data.
+        let mut kd = std::vec![std::vec![0.0f64; dim]; dim];
+        for j in 0..n {
+            for t in pcol[j]..pcol[j + 1] {
+                kd[prow[t]][j] += pval[t];
+                if prow[t] != j {
+                    kd[j][prow[t]] += pval[t];
+                }
+            }
+            for t in acol[j]..acol[j + 1] {
+                let v = e[arow[t]] * aval[t] * d[j];
+                kd[n + arow[t]][j] += v;
+                kd[j][n + arow[t]] += v;
+            }
+        }
+        for k in 0..lay.ncones {
+            let c = cone_at(iw.cones, k);
+            let e2 = fw.eta[k] * fw.eta[k];
+            for r in c.rows() {
+                for q in c.rows() {
+                    let h = match (c.kind, identity) {
+                        (Kind::Zero, _) => 0.0,
+                        (_, true) => f64::from(u8::from(r == q)),
+                        (Kind::Nonneg, false) => f64::from(u8::from(r == q)) * fw.w[r] * fw.w[r],
+                        (Kind::Soc, false) => {
+                            // J = diag(1, −1, …, −1).
+                            let j = if r != q {
+                                0.0
+                            } else if r == c.start {
+                                1.0
+                            } else {
+                                -1.0
+                            };
+                            e2 * (2.0 * fw.w[r] * fw.w[q] - j)
+                        }
+                    };
+                    kd[n + r][n + q] -= h;
+                }
+            }
+        }
+        let v: Vec<f64> = (0..dim).map(|_| rnd() - 0.5).collect(); // permuted order
+        // The product with the values the factor receives, read from L's slots and D.
+        let (lp, lis) = li.split_at(dim + 1);
+        let lis = narrow_ref(lis, lay.nnz_l);
+        let mut y_in = std::vec![0.0; dim];
+        for r in 0..dim {
+            let sg = if (iw.perm[r] as usize) < n { 1.0 } else { -1.0 };
+            y_in[r] += (fw.dinv[r] - sg * reg) * v[r];
+            for q in lp[r] as usize..lp[r + 1] as usize {
+                let c = lis[q] as usize;
+                y_in[r] += fw.lx[q] * v[c];
+                y_in[c] += fw.lx[q] * v[r];
+            }
+        }
+        let k = Kkt::of(&st, [fw.lx, fw.dinv, fw.w, fw.eta], &iw, li);
+        let mut y = std::vec![0.0; dim];
+        kkt_mul(&k, &v, &mut y);
+        let scale = 1.0 + y.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        for r in 0..dim {
+            let o = iw.perm[r] as usize;
+            let dense: f64 = (0..dim).map(|c| kd[o][c] * v[iw.iperm[c] as usize]).sum();
+            assert!(
+                (y[r] - dense).abs() <= 1e-12 * scale,
+                "identity {identity}, row {o}: product {} against dense {dense}",
+                y[r]
+            );
+            assert!(
+                (y_in[r] - dense).abs() <= 1e-12 * scale,
+                "identity {identity}, row {o}: in-place values {} against dense {dense}",
+                y_in[r]
+            );
+        }
+    }
+}
