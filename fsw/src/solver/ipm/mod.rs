@@ -142,9 +142,10 @@ pub const fn workspace_f64_len(
     // `nnz_a` stays in the signature for the family's sake.)
     let _ = nnz_a;
     let scaled = n + m + nnz_p;
-    // (`t1` lives in the KKT-solve scratch, `tx` and `P ξ` in `dx`, `t2` in `ds`: never
-    // live at the same time as their hosts.)
-    nnz_kkt + nnz_l + 6 * dim + 3 * n + 8 * m + ncones + scaled
+    // (`t1` lives in the KKT-solve scratch, `tx` and `P ξ` in `dx`, `t2` in `ds` and the
+    // checked solve's candidate in `[dx; dz]`: never live at the same time as their hosts.)
+    // 5 dim: `dinv`, `rhs`, the 2-dim KKT-solve scratch and `[x1; z1]`.
+    nnz_kkt + nnz_l + 5 * dim + 3 * n + 8 * m + ncones + scaled
 }
 
 /// 32-bit integers needed (after setup) by a problem with `nnz_a` entries in `A`, `nnz_p` in
@@ -218,13 +219,12 @@ impl Layout {
             self.nnz_l,    // lx
             dim,           // dinv
             dim,           // rhs
-            3 * dim,       // kb
+            2 * dim,       // kb
             n,             // x
             m,             // s
             m,             // z
-            n,             // dx
             m,             // ds
-            m,             // dz
+            dim,           // dxz
             dim,           // xz1
             n,             // rx
             m,             // rz
@@ -281,7 +281,7 @@ impl Layout {
     }
 }
 
-const F_SEGMENTS: usize = 21;
+const F_SEGMENTS: usize = 20;
 
 /// Mutable views of the float workspace.
 struct FWs<'a> {
@@ -293,17 +293,21 @@ struct FWs<'a> {
     /// `D⁻¹` (scalar factor: the KKT diagonal before each factorisation).
     dinv: &'a mut [f64],
     rhs: &'a mut [f64],
-    /// KKT-solve scratch (3 dim): the factorisation's zeroed accumulator, the single solve's
-    /// solution, residual and candidate, or the two-column solve's interleaved solutions.
+    /// KKT-solve scratch (2 dim): the factorisation's zeroed accumulator, the single solve's
+    /// solution and residual, or the two-column solve's interleaved solutions. (The checked
+    /// single solve's candidate lives in `dxz`, which is free during every KKT solve.)
     /// Nothing in it lives from one use to the next, so between KKT solves its
     /// first m entries are the cone scratch `t1` (see [`FWs::t1`]).
     kb: &'a mut [f64],
     x: &'a mut [f64],
     s: &'a mut [f64],
     z: &'a mut [f64],
-    dx: &'a mut [f64],
     ds: &'a mut [f64],
-    dz: &'a mut [f64],
+    /// The step's `[dx; dz]` (length n + m). From a step to the next iteration's undo
+    /// check it holds the last step ([`State::run`]); during the KKT solves, which come
+    /// after that check and before the next step is formed, it is free, and the checked
+    /// single solve keeps its candidate there ([`kkt_solve`]).
+    dxz: &'a mut [f64],
     /// `[x1; z1]`, the solution of `K [x1; z1] = [−c; b]` (also the second right-hand side
     /// of the initial point).
     xz1: &'a mut [f64],
@@ -345,19 +349,18 @@ impl<'a> FWs<'a> {
             x: take(&mut r, l[5]),
             s: take(&mut r, l[6]),
             z: take(&mut r, l[7]),
-            dx: take(&mut r, l[8]),
-            ds: take(&mut r, l[9]),
-            dz: take(&mut r, l[10]),
-            xz1: take(&mut r, l[11]),
-            rx: take(&mut r, l[12]),
-            rz: take(&mut r, l[13]),
-            w: take(&mut r, l[14]),
-            lam: take(&mut r, l[15]),
-            dsv: take(&mut r, l[16]),
-            eta: take(&mut r, l[17]),
-            dsc: take(&mut r, l[18]),
-            esc: take(&mut r, l[19]),
-            sp: take(&mut r, l[20]),
+            ds: take(&mut r, l[8]),
+            dxz: take(&mut r, l[9]),
+            xz1: take(&mut r, l[10]),
+            rx: take(&mut r, l[11]),
+            rz: take(&mut r, l[12]),
+            w: take(&mut r, l[13]),
+            lam: take(&mut r, l[14]),
+            dsv: take(&mut r, l[15]),
+            eta: take(&mut r, l[16]),
+            dsc: take(&mut r, l[17]),
+            esc: take(&mut r, l[18]),
+            sp: take(&mut r, l[19]),
         }
     }
 
@@ -369,7 +372,7 @@ impl<'a> FWs<'a> {
     }
 
     /// `t1` and a second cone scratch `t2`: the first two runs of m entries of `kb` (which
-    /// holds 3 dim ≥ 2m), with the same lifetime rule as [`FWs::t1`].
+    /// holds 2 dim ≥ 2m), with the same lifetime rule as [`FWs::t1`].
     fn t12(kb: &mut [f64], m: usize) -> (&mut [f64], &mut [f64]) {
         let m = m.min(kb.len() / 2);
         let (t1, rest) = kb.split_at_mut(m);
@@ -1346,8 +1349,8 @@ fn equilibrate(p: &ConicProblem<'_>, lay: &Layout, fw: &mut FWs<'_>, iw: &IWs<'_
     }
     let a = &p.a;
     for _ in 0..EQUIL_ITERS {
-        // Column norms in `dx`, row norms in the KKT scratch (both free before the solve).
-        let (dw, ew) = (&mut *fw.dx, FWs::t1(fw.kb, m));
+        // Column norms in `dx` (`dxz`), row norms in the KKT scratch (both free before the solve).
+        let (dw, ew) = (&mut fw.dxz[..n], FWs::t1(fw.kb, m));
         dw.fill(0.0);
         ew.fill(0.0);
         if let Some(q) = &p.p {
@@ -1694,7 +1697,7 @@ impl State<'_, '_> {
     /// [`kkt_solve`].
     fn kkt_solve(&self, fw: &mut FWs<'_>, iw: &IWs<'_>, li: &[u32], checked: bool) -> bool {
         let k = Kkt::of(self, [fw.lx, fw.dinv, fw.w, fw.eta], iw, li);
-        kkt_solve(&k, fw.kb, fw.rhs, checked)
+        kkt_solve(&k, fw.kb, fw.rhs, checked.then_some(&mut *fw.dxz))
     }
 
     /// Solves `K sol = rhs` for the two right-hand sides `fw.rhs` and `fw.xz1` (each
@@ -1703,7 +1706,8 @@ impl State<'_, '_> {
         let k = Kkt::of(self, [fw.lx, fw.dinv, fw.w, fw.eta], iw, li);
         if checked {
             // After dynamic regularisation: the measured rule, one column at a time.
-            kkt_solve(&k, fw.kb, fw.rhs, true) && kkt_solve(&k, fw.kb, fw.xz1, true)
+            kkt_solve(&k, fw.kb, fw.rhs, Some(&mut *fw.dxz))
+                && kkt_solve(&k, fw.kb, fw.xz1, Some(&mut *fw.dxz))
         } else {
             kkt_solve2(&k, fw.kb, fw.rhs, fw.xz1)
         }
@@ -1868,14 +1872,15 @@ impl State<'_, '_> {
         let pr = self.pr;
         // ξ = x/τ; P ξ into `dx`, which is free until the step's dx is formed below (the
         // affine step's dx is dead once its step length is known).
-        fw.dx.fill(0.0);
-        p_mul_add(&pr.p, fw.x, fw.dx);
-        for v in fw.dx.iter_mut() {
+        let (dx, dz) = fw.dxz.split_at_mut(n);
+        dx.fill(0.0);
+        p_mul_add(&pr.p, fw.x, dx);
+        for v in dx.iter_mut() {
             *v /= tau;
         }
-        let xi_p_x2 = dot(fw.dx, x2);
-        let xi_p_x1 = dot(fw.dx, x1);
-        let xi_p_xi = dot(fw.dx, fw.x) / tau;
+        let xi_p_x2 = dot(dx, x2);
+        let xi_p_x1 = dot(dx, x1);
+        let xi_p_xi = dot(dx, fw.x) / tau;
         let num = -d_tau + d_kappa / tau - self.dot_sc(x2) - self.dot_sb(z2) - 2.0 * xi_p_x2;
         // den = cᵀx1 + bᵀz1 − κ/τ + 2ξᵀPx1 − ξᵀPξ. With K [x1; z1] = [−c; b] exactly it equals
         // −(x1 − ξ)ᵀP(x1 − ξ) − z1ᵀWᵀWz1 − κ/τ < 0; when an ill-conditioned KKT solve makes
@@ -1894,9 +1899,9 @@ impl State<'_, '_> {
             if let Some(p) = &pr.p {
                 // (x1 − ξ) into `dx` (computed only below), then its P-norm.
                 for i in 0..n {
-                    fw.dx[i] = x1[i] - fw.x[i] / tau;
+                    dx[i] = x1[i] - fw.x[i] / tau;
                 }
-                quad += p_quad(p, fw.dx);
+                quad += p_quad(p, dx);
             }
             -(quad + kappa / tau)
         };
@@ -1905,17 +1910,17 @@ impl State<'_, '_> {
         }
         let dtau = num / den;
         for i in 0..n {
-            fw.dx[i] = x2[i] + dtau * x1[i];
+            dx[i] = x2[i] + dtau * x1[i];
         }
         for i in 0..m {
-            fw.dz[i] = z2[i] + dtau * z1[i];
+            dz[i] = z2[i] + dtau * z1[i];
         }
         // ds = −W(λ \ d_s) − WᵀW dz, with t2 = W(λ \ d_s) in ds (`newton_rhs`) and WᵀW dz
         // in the cone scratch.
         for (k, c) in self.cones(iw.cones).enumerate() {
             let e = fw.eta[k];
             let h = FWs::t1(fw.kb, m);
-            cones::h_mul(&c, fw.w, e, fw.dz, h);
+            cones::h_mul(&c, fw.w, e, dz, h);
             for i in c.rows() {
                 fw.ds[i] = -fw.ds[i] - h[i];
             }
@@ -1948,7 +1953,7 @@ impl State<'_, '_> {
         }
         for c in self.cones(iw.cones) {
             a = cones::step_length(&c, fw.s, fw.ds, a);
-            a = cones::step_length(&c, fw.z, fw.dz, a);
+            a = cones::step_length(&c, fw.z, &fw.dxz[self.lay.n..], a);
         }
         a
     }
@@ -2006,12 +2011,13 @@ impl State<'_, '_> {
                 let grew = |r: f64, prev: f64| !(r <= prev);
                 let (pp, pd) = (w.res_primal, w.res_dual);
                 if (worse(ip, pp) && grew(id, pd)) || (worse(id, pd) && grew(ip, pp)) {
+                    let (dx, dz) = fw.dxz.split_at(n);
                     for i in 0..n {
-                        fw.x[i] -= w.alpha * fw.dx[i];
+                        fw.x[i] -= w.alpha * dx[i];
                     }
                     for i in 0..m {
                         fw.s[i] -= w.alpha * fw.ds[i];
-                        fw.z[i] -= w.alpha * fw.dz[i];
+                        fw.z[i] -= w.alpha * dz[i];
                     }
                     tau -= w.alpha * w.dtau;
                     kappa -= w.alpha * w.dkappa;
@@ -2091,7 +2097,7 @@ impl State<'_, '_> {
                 let e = fw.eta[k];
                 let (t1, t2) = FWs::t12(fw.kb, m);
                 cones::w_mul(&c, fw.w, e, fw.ds, t1, true);
-                cones::w_mul(&c, fw.w, e, fw.dz, t2, false);
+                cones::w_mul(&c, fw.w, e, &fw.dxz[n..], t2, false);
                 // t1 ∘ t2 into ds (ds is free now), then assemble. `dsv` still holds the
                 // affine step's λ∘λ (nothing since has written it).
                 cones::circ(&c, t1, t2, fw.ds);
@@ -2122,12 +2128,13 @@ impl State<'_, '_> {
                 status = Some(SolveStatus::NumericalError);
                 break;
             }
+            let (dx, dz) = fw.dxz.split_at(n);
             for i in 0..n {
-                fw.x[i] += alpha * fw.dx[i];
+                fw.x[i] += alpha * dx[i];
             }
             for i in 0..m {
                 fw.s[i] += alpha * fw.ds[i];
-                fw.z[i] += alpha * fw.dz[i];
+                fw.z[i] += alpha * dz[i];
             }
             tau += alpha * dtau;
             kappa += alpha * dkappa;
@@ -2399,22 +2406,27 @@ fn kkt_mul(k: &Kkt<'_>, src: &[f64], out: &mut [f64]) {
 
 /// Solves `K sol = rhs` (original ordering; the solution overwrites `rhs`, length `dim`)
 /// with one step of iterative refinement against the unregularised matrix, using `kb`
-/// (length ≥ 3 dim) as scratch. Returns false on a non-finite result.
+/// (length ≥ 2 dim) as scratch. Returns false on a non-finite result.
 ///
 /// The residual of the first solution is always measured (one product with K). When the
-/// last factorisation needed no dynamic regularisation (`checked = false`), `L D Lᵀ` is
+/// last factorisation needed no dynamic regularisation (`checked = None`), `L D Lᵀ` is
 /// K with the static ε on its diagonal up to rounding, the correction is expected to
 /// reduce the error and is applied without measuring the corrected residual. After dynamic
-/// regularisation (`checked = true`) the factor can be far from K, so the corrected
+/// regularisation (`checked = Some(candidate)`, a scratch of length ≥ dim for the corrected
+/// solution, `FWs::dxz`) the factor can be far from K, so the corrected
 /// residual is measured and the correction kept only if it reduced the residual
 /// (Clarabel's rule). Measured: a solve with the check costs two products with K, one
 /// without it; the statuses, iteration counts and flights stay those of the checked
 /// version (docs/solver.md).
-fn kkt_solve(k: &Kkt<'_>, kb: &mut [f64], rhs: &mut [f64], checked: bool) -> bool {
-    let dim = k.dim.min(rhs.len()).min(kb.len() / 3);
+fn kkt_solve(
+    k: &Kkt<'_>,
+    kb: &mut [f64],
+    rhs: &mut [f64],
+    mut checked: Option<&mut [f64]>,
+) -> bool {
+    let dim = k.dim.min(rhs.len()).min(kb.len() / 2);
     let (px, rest) = kb.split_at_mut(dim);
-    let (pr, rest) = rest.split_at_mut(dim);
-    let pe = &mut rest[..dim];
+    let pr = &mut rest[..dim];
     k.solve_perm(rhs, px);
     let normb = norm_inf(rhs);
     let tol = IR_ABSTOL + IR_RELTOL * normb;
@@ -2437,12 +2449,12 @@ fn kkt_solve(k: &Kkt<'_>, kb: &mut [f64], rhs: &mut [f64], checked: bool) -> boo
         let last = norme;
         // Correction e = K⁻¹ r, candidate pe = px + e.
         k.solve(pr);
-        if !checked {
+        let Some(pe) = checked.as_deref_mut().and_then(|c| c.get_mut(..dim)) else {
             for (x, &e) in px.iter_mut().zip(pr.iter()) {
                 *x += e;
             }
             break;
-        }
+        };
         for ((c, &x), &e) in pe.iter_mut().zip(px.iter()).zip(pr.iter()) {
             *c = x + e;
         }
@@ -2470,8 +2482,8 @@ fn kkt_solve(k: &Kkt<'_>, kb: &mut [f64], rhs: &mut [f64], checked: bool) -> boo
 /// guidance SOCPs that is every such solve, and 98 % of them over the paper cases' flights);
 /// otherwise each column is solved again by [`kkt_solve`], which gives it exactly the
 /// operations a two-column refinement would, so the solutions are bit-identical to two
-/// single solves either way. `kb` (length ≥ 3 dim, as [`kkt_solve`] needs) holds the
-/// interleaved solutions; a two-column refinement would need a fourth `dim` for the
+/// single solves either way. `kb` (length ≥ 2 dim, as [`kkt_solve`] needs) holds the
+/// interleaved solutions; a two-column refinement would need a third `dim` for the
 /// residuals, and is not worth it for the few solves that refine.
 fn kkt_solve2(k: &Kkt<'_>, kb: &mut [f64], rhs0: &mut [f64], rhs1: &mut [f64]) -> bool {
     let dim = k.dim.min(rhs0.len()).min(rhs1.len()).min(kb.len() / 2);
@@ -2489,8 +2501,8 @@ fn kkt_solve2(k: &Kkt<'_>, kb: &mut [f64], rhs0: &mut [f64], rhs1: &mut [f64]) -
         return rhs0.iter().chain(rhs1.iter()).all(|v| v.is_finite());
     }
     // Both columns, each with its refinement (both solved whatever the first one gives).
-    let ok0 = kkt_solve(k, kb, rhs0, false);
-    let ok1 = kkt_solve(k, kb, rhs1, false);
+    let ok0 = kkt_solve(k, kb, rhs0, None);
+    let ok1 = kkt_solve(k, kb, rhs1, None);
     ok0 && ok1
 }
 
