@@ -208,7 +208,7 @@ pub(crate) fn row_pattern<X: Idx, Y: Idx>(
     }
 }
 
-/// The second-order-cone blocks of the KKT matrix, for [`factor_soc`]: a block whose rows
+/// The second-order-cone blocks of the KKT matrix, for [`factor_in_place`]: a block whose rows
 /// are eliminated before any other column touches them is factored in closed form from its
 /// scaling point instead of by elimination. Near the optimum the block `−W² − εI` has a
 /// condition number beyond 1/u, and elimination leaves the pivot that carries its small
@@ -468,31 +468,6 @@ pub(crate) fn scatter_kkt<X: Idx, Y: Idx>(
     true
 }
 
-/// [`scatter_kkt`] then [`factor_in_place`] (the tests' entry point, from a CSC `K`).
-#[cfg(test)]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn factor_soc<X: Idx>(
-    dim: usize,
-    kp: &[X],
-    ki: &[X],
-    kx: &[f64],
-    lp: &[u32],
-    li: &[X],
-    lx: &mut [f64],
-    dinv: &mut [f64],
-    perm: &[X],
-    n: usize,
-    eps: f64,
-    delta: f64,
-    y: &mut [f64],
-    soc: Option<&SocBlocks<'_>>,
-) -> Option<usize> {
-    if !scatter_kkt(dim, kp, ki, kx, lp, li, lx, dinv) {
-        return None;
-    }
-    factor_in_place(dim, lp, li, lx, dinv, perm, n, eps, delta, y, soc)
-}
-
 /// Solves `L D Lᵀ x = b` in place (permuted order).
 pub(crate) fn solve<X: Idx>(
     dim: usize,
@@ -657,8 +632,9 @@ mod tests {
         let mut li = vec![0u32; nnzl];
         row_pattern(dim, kp, ki, &parent, &mut work, &lp, &mut li);
         let (mut lx, mut dinv, mut y) = (vec![0.0; nnzl], vec![0.0; dim], vec![0.0; dim]);
-        let nreg = factor_soc(
-            dim, kp, ki, kx, &lp, &li, &mut lx, &mut dinv, perm, n, 1e-13, 1e-7, &mut y, None,
+        assert!(scatter_kkt(dim, kp, ki, kx, &lp, &li, &mut lx, &mut dinv));
+        let nreg = factor_in_place(
+            dim, &lp, &li, &mut lx, &mut dinv, perm, n, 1e-13, 1e-7, &mut y, None,
         )
         .unwrap();
         assert_eq!(nreg, 0);
@@ -956,9 +932,11 @@ mod tests {
             };
             let run = |soc: Option<&SocBlocks<'_>>| {
                 let (mut lx, mut dinv, mut y) = (vec![0.0; nnzl], vec![0.0; dim], vec![0.0; dim]);
-                let nreg = factor_soc(
-                    dim, &kp, &ki, &kx, &lp, &li, &mut lx, &mut dinv, &perm, 0, 1e-13, 2e-7,
-                    &mut y, soc,
+                assert!(scatter_kkt(
+                    dim, &kp, &ki, &kx, &lp, &li, &mut lx, &mut dinv
+                ));
+                let nreg = factor_in_place(
+                    dim, &lp, &li, &mut lx, &mut dinv, &perm, 0, 1e-13, 2e-7, &mut y, soc,
                 )
                 .unwrap();
                 (nreg, lx, dinv)

@@ -1242,9 +1242,11 @@ mod tests {
             let mut li = vec![0u32; nnzl];
             ldl::row_pattern(dim, &kp, &ki, &parent, &mut work, &lp, &mut li);
             let (mut lx, mut dinv, mut y) = (vec![0.0; nnzl], vec![0.0; dim], vec![0.0; dim]);
-            let nr = ldl::factor_soc(
-                dim, &kp, &ki, &kx, &lp, &li, &mut lx, &mut dinv, &perm, np, 1e-13, 2e-7, &mut y,
-                None,
+            assert!(ldl::scatter_kkt(
+                dim, &kp, &ki, &kx, &lp, &li, &mut lx, &mut dinv
+            ));
+            let nr = ldl::factor_in_place(
+                dim, &lp, &li, &mut lx, &mut dinv, &perm, np, 1e-13, 2e-7, &mut y, None,
             )
             .unwrap();
             let mut dense = vec![vec![0.0; dim]; dim];
