@@ -209,17 +209,29 @@ pub(crate) fn write_neg_h(
             let mut k = 0;
             for col in 0..w.len() {
                 for row in 0..=col {
-                    let jd = if row == col {
-                        if row == 0 { -1.0 } else { 1.0 }
-                    } else {
-                        0.0
-                    };
-                    put(k, row == col, -e2 * (2.0 * w[row] * w[col] + jd));
+                    put(k, row == col, soc_neg_h_entry(w, e2, row, col));
                     k += 1;
                 }
             }
         }
     }
+}
+
+/// Entry `(row, col)` of a second-order cone's `−WᵀW = −η²(2wwᵀ − J)` (`e2 = η²`, `w` the
+/// cone's scaling point), formed the one way both the KKT values ([`write_neg_h`]) and the
+/// refinement's product with them use: the product must round as the factor's copy does
+/// (the rank-one form `−η²(2w(wᵀv) + Jv)` does not, and costs late iterations of
+/// ill-conditioned cones; docs/solver.md, "Workspace", part 12).
+#[inline(always)]
+pub(crate) fn soc_neg_h_entry(w: &[f64], e2: f64, row: usize, col: usize) -> f64 {
+    let jd = if row != col {
+        0.0
+    } else if row == 0 {
+        -1.0
+    } else {
+        1.0
+    };
+    -e2 * (2.0 * w[row] * w[col] + jd)
 }
 
 /// Emits the upper triangle of `−I` (identity scaling; zero cone: 0) like [`write_neg_h`].

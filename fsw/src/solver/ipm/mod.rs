@@ -2379,24 +2379,22 @@ fn kkt_mul(k: &Kkt<'_>, src: &[f64], out: &mut [f64]) {
                 }
             }
             Kind::Soc => {
-                // −H v from the upper triangle, each entry formed as `cones::write_neg_h`
-                // writes it (the rank-one form `−η²(2w(wᵀv) + Jv)` rounds differently and
-                // measurably hurts the late iterations of ill-conditioned cones).
+                // −H v from the upper triangle, each entry as the KKT values hold it
+                // (`cones::soc_neg_h_entry`, shared with `cones::write_neg_h`).
                 let e2 = k.eta[t] * k.eta[t];
                 let w = k.w.get(rows.clone()).unwrap_or(&[]);
                 let base = n + c.start;
-                for (col, &wc) in w.iter().enumerate() {
+                for col in 0..w.len() {
                     let qc = ip[base + col] as usize;
                     let xc = src[qc];
                     let mut acc = 0.0;
-                    for (row, &wr) in w[..col].iter().enumerate() {
+                    for row in 0..col {
                         let qr = ip[base + row] as usize;
-                        let v = -e2 * (2.0 * wr * wc);
+                        let v = cones::soc_neg_h_entry(w, e2, row, col);
                         out[qr] += v * xc;
                         acc += v * src[qr];
                     }
-                    let jd = if col == 0 { -1.0 } else { 1.0 };
-                    acc += -e2 * (2.0 * wc * wc + jd) * xc;
+                    acc += cones::soc_neg_h_entry(w, e2, col, col) * xc;
                     out[qc] += acc;
                 }
             }
