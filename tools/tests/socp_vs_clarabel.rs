@@ -372,3 +372,45 @@ fn dense_block_socps_take_the_supernodal_factor_and_match_clarabel() {
         assert!(i.primal_residual < 1e-7, "{tag}");
     }
 }
+
+/// More stored KKT entries than 16 bits count (the solver's row indices and ordering are
+/// 16-bit, its KKT pattern and value maps 32-bit, so only `n + m` is limited): a dense-block
+/// SOCP with about 70 000 entries in `A` is solved by both factors, and matches Clarabel.
+#[test]
+fn a_problem_with_more_kkt_entries_than_sixteen_bits_count_is_solved_by_both_factors() {
+    use fsw::solver::ipm::{Amalgamation, MAX_SIZE};
+    let p = problems::dense_socp(4, 240, 8, 60);
+    let c = clarabel(&p);
+    assert_eq!(c.status, SolveStatus::Solved);
+    for (rule, supernodal) in [
+        (Amalgamation::DEFAULT, true),
+        (
+            Amalgamation {
+                min_flop_width: f64::INFINITY,
+                ..Amalgamation::DEFAULT
+            },
+            false,
+        ),
+    ] {
+        let mut e = Box::new(IpmSolver::<{ 1 << 19 }, { 1 << 19 }>::new());
+        e.set_amalgamation(rule);
+        let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
+        let i = e.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
+        let req = e.requirement();
+        let tag = format!("supernodal {supernodal}: {req:?}");
+        assert_eq!(req.supernodal, supernodal, "{tag}");
+        assert!(req.nnz_kkt > MAX_SIZE && p.n + p.m < MAX_SIZE, "{tag}");
+        assert_eq!(i.status, SolveStatus::Solved, "{tag}");
+        assert!(
+            rel(i.objective, c.objective) < 1e-6,
+            "{tag}: {} vs {}",
+            i.objective,
+            c.objective
+        );
+        assert!(i.primal_residual < 1e-7, "{tag}");
+        println!(
+            "nnz_kkt {}, nnz_l {}, supernodal {supernodal}: {} iterations, objective {} (Clarabel {})",
+            req.nnz_kkt, req.nnz_l, i.iterations, i.objective, c.objective
+        );
+    }
+}

@@ -199,15 +199,12 @@ pub enum ProblemError {
         available: usize,
     },
     /// The backend cannot index a KKT system this large (the embedded solver stores its
-    /// indices in 16 bits: `n + m` and the stored entries of the KKT matrix's upper triangle
-    /// at most [`crate::solver::ipm::MAX_SIZE`] each).
+    /// row indices and ordering in 16 bits: `n + m` at most
+    /// [`crate::solver::ipm::MAX_SIZE`]).
     TooLarge {
         /// `n + m` of the problem.
         dim: usize,
-        /// Stored entries of the KKT matrix's upper triangle (`P`, `A`, the diagonal and the
-        /// cone blocks).
-        nnz_kkt: usize,
-        /// The largest of each the backend takes.
+        /// The largest `n + m` the backend takes.
         max: usize,
     },
     /// The backend refused the data for a reason of its own.
@@ -238,11 +235,8 @@ impl fmt::Display for ProblemError {
                     "problem needs {needed} workspace units, {available} available"
                 )
             }
-            ProblemError::TooLarge { dim, nnz_kkt, max } => {
-                write!(
-                    f,
-                    "n + m = {dim} and {nnz_kkt} KKT entries: the backend takes at most {max} of each"
-                )
+            ProblemError::TooLarge { dim, max } => {
+                write!(f, "n + m = {dim}: the backend takes at most {max}")
             }
             ProblemError::Backend => write!(f, "the backend refused the problem data"),
         }

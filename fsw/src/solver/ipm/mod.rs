@@ -41,9 +41,8 @@
 //! only the fixed part and the factor's structure. The scalar factor keeps no copy of the
 //! KKT values: they are written into the slots of `L` before each factorisation, and the
 //! refinement forms its products from the problem data. The row indices of `L`, the
-//! ordering and its inverse are stored as `u16`, two per integer, so `n + m` and the
-//! stored KKT entries are limited to [`MAX_SIZE`] (a larger problem is refused with
-//! [`ProblemError::TooLarge`]).
+//! ordering and its inverse are stored as `u16`, two per integer, so `n + m` is limited to
+//! [`MAX_SIZE`] (a larger problem is refused with [`ProblemError::TooLarge`]).
 //!
 //! ## Usage
 //! ```
@@ -117,10 +116,11 @@ const REDUCED_TOL_FEAS: f64 = 1e-4;
 const REDUCED_TOL_INFEAS_ABS: f64 = 5e-12;
 const REDUCED_TOL_INFEAS_REL: f64 = 5e-5;
 
-/// The largest `n + m`, and the most stored entries in the upper triangle of the KKT matrix
-/// (`nnz_kkt`), the solver takes: its row indices, ordering and value maps are stored as
-/// `u16` (a guidance SOCP at K = 50 has n + m = 4171 and nnz_kkt = 17 912). Larger
-/// problems are refused at setup with [`ProblemError::TooLarge`].
+/// The largest `n + m` the solver takes: the row indices of `L`, the ordering and its
+/// inverse are stored as `u16` (a guidance SOCP at K = 50 has n + m = 4171). Larger
+/// problems are refused at setup with [`ProblemError::TooLarge`]. The number of KKT entries
+/// is not limited by the index width (the KKT pattern, the value maps and `L`'s row
+/// pointers are `u32`), only by the workspace.
 pub const MAX_SIZE: usize = u16::MAX as usize;
 
 /// Doubles needed by a problem with `n` variables, `m` rows, `ncones` cones, `nnz_a` entries
@@ -643,12 +643,8 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
         // lives in the float buffer, which holds nothing between solves (every solve loads
         // its data, scaling and iterates afresh), two u32 per f64.
         let dim = lay.dim;
-        if dim > MAX_SIZE || lay.nnz_k > MAX_SIZE {
-            return Err(ProblemError::TooLarge {
-                dim,
-                nnz_kkt: lay.nnz_k,
-                max: MAX_SIZE,
-            });
+        if dim > MAX_SIZE {
+            return Err(ProblemError::TooLarge { dim, max: MAX_SIZE });
         }
         let scratch_min = dim
             + 1

@@ -195,14 +195,15 @@ fn refuses_bad_input_and_small_workspace() {
     assert!(req.f64_len > 0 && req.nnz_l > 0 && req.bytes() <= Small::workspace_bytes());
 }
 
-/// Indices and KKT positions are stored in 16 bits, so `n + m` or `nnz_kkt` above
-/// [`MAX_SIZE`] is refused at setup (before any index could wrap); a problem at the limit is
-/// not refused for that reason.
+/// The row indices and the ordering are stored in 16 bits, so `n + m` above [`MAX_SIZE`] is
+/// refused at setup (before any index could wrap); a problem at the limit is not refused for
+/// that reason, and neither is one with more KKT entries than 16 bits count (the KKT
+/// pattern and the value maps are `u32`): only the workspace limits those.
 #[test]
 fn refuses_problems_beyond_sixteen_bit_indices() {
     extern crate std;
     use std::vec::Vec;
-    let n = MAX_SIZE; // n + m = MAX_SIZE + 1 with one row; nnz_kkt too (the diagonal).
+    let n = MAX_SIZE; // n + m = MAX_SIZE + 1 with one row.
     let colptr = std::vec![0usize; n + 1];
     let c = std::vec![1.0; n];
     let p = ConicProblem {
@@ -224,12 +225,10 @@ fn refuses_problems_beyond_sixteen_bit_indices() {
         solver.solve(&p, &mut x, &mut s[..1], &mut z[..1]),
         Err(ProblemError::TooLarge {
             dim: MAX_SIZE + 1,
-            nnz_kkt: MAX_SIZE + 1,
             max: MAX_SIZE
         })
     );
-    // One variable fewer: n + m = nnz_kkt = MAX_SIZE passes the index check and meets the
-    // size check.
+    // One variable fewer: n + m = MAX_SIZE passes the index check and meets the size check.
     let q = ConicProblem {
         c: &c[..n - 1],
         a: CscMatrix {
@@ -243,7 +242,10 @@ fn refuses_problems_beyond_sixteen_bit_indices() {
         solver.solve(&q, &mut x[..n - 1], &mut s[..1], &mut z[..1]),
         Err(ProblemError::WorkspaceTooSmall { .. })
     ));
-    // Small but dense: 300 x 300 entries in A, n + m = 600, nnz_kkt = 90 600.
+    // Small but dense: 300 x 300 entries in A, n + m = 600, nnz_kkt = 90 600 > MAX_SIZE. Not
+    // an index problem: refused only because it does not fit this workspace, with the bytes
+    // it needs (at least its KKT pattern and value maps, 4 bytes per entry). A solve of such
+    // a problem is in `tools/tests/socp_vs_clarabel.rs`.
     let (nd, md) = (300usize, 300usize);
     let dense_ptr: Vec<usize> = (0..=nd).map(|j| j * md).collect();
     let dense_rows: Vec<usize> = (0..nd * md).map(|t| t % md).collect();
@@ -263,14 +265,13 @@ fn refuses_problems_beyond_sixteen_bit_indices() {
         b: &b,
         cones: &cones,
     };
-    assert_eq!(
-        solver.solve(&d, &mut x[..nd], &mut s, &mut z),
-        Err(ProblemError::TooLarge {
-            dim: nd + md,
-            nnz_kkt: nd + md + nd * md,
-            max: MAX_SIZE
-        })
-    );
+    match solver.solve(&d, &mut x[..nd], &mut s, &mut z) {
+        Err(ProblemError::WorkspaceTooSmall { needed, available }) => {
+            assert_eq!(available, 8 * 4096);
+            assert!(needed > 4 * (nd * md + nd + md), "{needed}");
+        }
+        other => panic!("dense problem: {other:?}"),
+    }
 }
 
 /// Re-solving with the same pattern reuses the symbolic factorisation and gives the same
