@@ -30,6 +30,8 @@
 //! - [`exec`]: the fixed-rate executive (rate groups, execution times, cycle slips).
 //! - [`FlightSoftware`] (module [`fsw`]): the object that ties them together, with its two
 //!   entry points `receive(bytes)` and `step(now_us, cycles)` and the downlink queue.
+//! - [`replay`]: bus traces (a flight's inputs and outputs, step by step) and the replay that
+//!   checks a build, on the host or on a target, emits the same bytes.
 #![no_std]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
@@ -50,6 +52,7 @@ pub mod exec;
 pub mod fsw;
 pub mod guidance;
 pub mod mode;
+pub mod replay;
 pub mod solver;
 pub mod state;
 pub mod traj;

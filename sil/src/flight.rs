@@ -54,7 +54,8 @@ pub struct SimConfig {
     /// Random garbage bytes injected on the uplink per second (in bursts every 100 ms, each
     /// followed by a delimiter).
     pub uplink_garbage_bytes_per_s: f64,
-    /// Keep the raw bus capture of both directions.
+    /// Keep the raw bus capture of both directions, and the flight software's inputs and
+    /// outputs step by step (the steps of a bus trace, `fsw::replay`).
     pub capture: bool,
     /// Give the flight software the host's clock as its cycle counter (µs) instead of the
     /// simulated one: rate-group execution times become real (`sil budget`), and a guidance
@@ -321,6 +322,11 @@ pub struct FlightRecord {
     pub capture_up: Vec<u8>,
     /// Raw downlink bytes as delivered to the ground (when `sim.capture`).
     pub capture_down: Vec<u8>,
+    /// The steps of the flight's bus trace (`fsw::replay` format, without the header: the
+    /// planner's settings are not known here; `fly_cmd::bus_trace` adds it), when
+    /// `sim.capture`: per call of `FlightSoftware::step` its time, the uplink bytes received
+    /// before it and the downlink bytes drained after it.
+    pub trace_steps: Vec<u8>,
 }
 
 /// The flight software's cycle counter in SIL: the harness clock in µs. It does not advance
@@ -475,6 +481,7 @@ struct Links {
     capture: bool,
     capture_up: Vec<u8>,
     capture_down: Vec<u8>,
+    trace_steps: Vec<u8>,
 }
 
 fn fly_inline<P: TrajectoryPlanner, S: ConicSolver>(
@@ -503,6 +510,7 @@ fn fly_inline<P: TrajectoryPlanner, S: ConicSolver>(
         capture: setup.sim.capture,
         capture_up: Vec::new(),
         capture_down: Vec::new(),
+        trace_steps: Vec::new(),
     };
     let mut ground = Ground::new();
     let mut garbage_rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x4741_5242);
@@ -544,6 +552,12 @@ fn fly_inline<P: TrajectoryPlanner, S: ConicSolver>(
             bytes.extend_from_slice(&down[..n]);
         }
         *fsw_time += t0.elapsed();
+        if links.capture {
+            let h = fsw::replay::step_header(now_us, up.len() as u32, bytes.len() as u32);
+            links.trace_steps.extend_from_slice(&h);
+            links.trace_steps.extend_from_slice(&up);
+            links.trace_steps.extend_from_slice(&bytes);
+        }
         for frame in split_frames(&bytes) {
             links.down.send(now_us, frame);
         }
@@ -884,5 +898,6 @@ fn fly_inline<P: TrajectoryPlanner, S: ConicSolver>(
         events,
         capture_up: links.capture_up,
         capture_down: links.capture_down,
+        trace_steps: links.trace_steps,
     })
 }

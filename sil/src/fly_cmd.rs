@@ -111,6 +111,28 @@ pub fn fly_scenario_perturbed(
     Ok(record)
 }
 
+/// A flight's bus trace (`fsw::replay` format): the header (the planner's settings and the
+/// solver backend, which the flight software gets as construction arguments) followed by
+/// the recorded steps ([`FlightRecord::trace_steps`], recorded when `sim.capture`).
+/// `sil bus replay` and `xtarget/` replay it.
+pub fn bus_trace(
+    settings: &fsw::guidance::GuidanceSettings,
+    solver: SolverChoice,
+    steps: &[u8],
+) -> anyhow::Result<Vec<u8>> {
+    use fsw::replay::{HEADER_BYTES, MAX_SETTINGS_BYTES, TraceSolver, write_header};
+    let mut out = vec![0u8; HEADER_BYTES + MAX_SETTINGS_BYTES];
+    let backend = match solver {
+        SolverChoice::Embedded => TraceSolver::Embedded,
+        SolverChoice::Clarabel => TraceSolver::Clarabel,
+    };
+    let n = write_header(settings, backend, &mut out)
+        .map_err(|e| anyhow::anyhow!("bus trace header: {e}"))?;
+    out.truncate(n);
+    out.extend_from_slice(steps);
+    Ok(out)
+}
+
 /// Runs the command.
 pub fn run(opts: &FlyOptions) -> anyhow::Result<()> {
     let sc = load_scenario(opts.scenario.as_deref(), &opts.overrides)?;
@@ -123,12 +145,28 @@ pub fn run(opts: &FlyOptions) -> anyhow::Result<()> {
         ),
     }
     let record = fly_scenario_perturbed(&sc, solver, opts.cost_perturbation)?;
-    let settings = from_scenario(&sc)?.guidance;
+    let flight = from_scenario(&sc)?;
+    let settings = flight.guidance;
     let report = crate::report::ReportOptions {
         guidance_aero: Some(crate::report::GuidanceAero::from_settings(&settings)),
         ..Default::default()
     };
-    let written = crate::report::write_outputs(&record, &opts.out, &report)?;
+    let mut written = crate::report::write_outputs(&record, &opts.out, &report)?;
+    if !record.trace_steps.is_empty() {
+        // A flight the replay cannot reproduce gets no trace: host-clock cycle counts and
+        // perturbed SOCP costs are not in the trace.
+        if flight.setup.sim.host_cycle_counter || opts.cost_perturbation.is_some() {
+            eprintln!(
+                "sil fly: no trace.bin: flights with sim.host_cycle_counter or --cost-perturbation do not replay"
+            );
+        } else {
+            let path = opts.out.join("trace.bin");
+            let trace = bus_trace(&settings, solver, &record.trace_steps)?;
+            std::fs::write(&path, trace)
+                .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+            written.files.push(path);
+        }
+    }
     eprint!("{}", crate::report::human_summary(&record.summary));
     if let Some(r) = &record.summary.refusal {
         eprintln!("{r}");

@@ -7,6 +7,8 @@
 //! - [`link`]: the byte-pipe link model (bit rate, latency, seeded faults).
 //! - [`budget_cmd`]: `sil budget`, memory (gated) and timing (reported) budgets.
 //! - [`busdecode`]: `sil bus decode`, captured byte streams back into frames.
+//! - [`busreplay`]: `sil bus replay`, a recorded bus trace fed to a fresh flight software,
+//!   which must emit the recorded downlink byte for byte.
 //! - [`cases_cmd`]: `sil cases`, the paper's cases side by side.
 //! - [`fly_cmd`]: `sil fly`, a scenario flown with its outputs.
 //! - [`ground`]: the harness end of the bus (configuration upload, commands, sensors).
@@ -20,6 +22,7 @@
 
 pub mod budget_cmd;
 pub mod busdecode;
+pub mod busreplay;
 pub mod cases_cmd;
 pub mod flight;
 pub mod fly_cmd;

@@ -105,6 +105,18 @@ enum BusCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Replay a bus trace (`trace.bin` of `sil fly --set sim.capture=true`) into a fresh
+    /// flight software and check that it emits the recorded downlink byte for byte.
+    Replay {
+        /// The trace file.
+        file: PathBuf,
+        /// Replay only the steps up to this flight time, s.
+        #[arg(long, value_name = "T")]
+        until_s: Option<f64>,
+        /// The summary as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -159,6 +171,11 @@ fn main() -> ExitCode {
         Command::Bus(BusCommand::Decode { file, json }) => {
             sil::busdecode::run(&file, json, &mut std::io::stdout().lock()).map(|_| ())
         }
+        Command::Bus(BusCommand::Replay {
+            file,
+            until_s,
+            json,
+        }) => sil::busreplay::run(&file, until_s, json),
         Command::Mc(args) => sil::mc::cli::run(*args, &mut std::io::stdout().lock()),
     };
     match result {

@@ -247,6 +247,7 @@ fn synthetic_record(n: usize) -> FlightRecord {
         ],
         capture_up: vec![],
         capture_down: vec![],
+        trace_steps: vec![],
     }
 }
 

@@ -3,6 +3,8 @@
 
 use core::fmt;
 
+use serde::{Deserialize, Serialize};
+
 use crate::traj::MAX_NODES;
 
 /// Smallest node count guidance accepts.
@@ -17,7 +19,11 @@ pub const WIND_TABLE_CAPACITY: usize = 12;
 /// A fixed-capacity table of `D`-vector samples `y(x)` at `len` abscissae, the storage and
 /// lookup shared by [`WindTable`] and [`CdTable`]: linear between points, constant beyond
 /// the ends.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "[f64; N]: Serialize, [[f64; D]; N]: Serialize",
+    deserialize = "[f64; N]: Deserialize<'de>, [[f64; D]; N]: Deserialize<'de>"
+))]
 struct PointTable<const N: usize, const D: usize> {
     x: [f64; N],
     y: [[f64; D]; N],
@@ -93,7 +99,7 @@ enum Place<const D: usize> {
 /// altitude, linear between points and constant beyond the ends; no points means still air.
 /// It plays the part of a day-of-flight wind sounding: guidance computes drag (and the
 /// aerodynamic cone's axis) from the airspeed `v - w(h)`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct WindTable(PointTable<WIND_TABLE_CAPACITY, 2>);
 
 impl Default for WindTable {
@@ -167,7 +173,7 @@ impl WindTable {
 pub const MAX_SCVX_ITERATIONS: usize = 64;
 
 /// What the convex subproblems minimise (besides the virtual-control penalty).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Objective {
     /// Maximise the final mass (fuel-optimal).
     MinFuel,
@@ -176,7 +182,7 @@ pub enum Objective {
 }
 
 /// The drag coefficient `c_a,x` guidance assumes (the paper's Tab. 6 and Tab. 7).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum CAeroMode {
     /// One value for the whole trajectory (Tab. 6 "perfect aerodynamics": 0.82).
     Fixed(f64),
@@ -200,7 +206,7 @@ pub enum CAeroMode {
 
 /// A small `C_D(Mach)` table at alpha = 180 deg (onboard copy of the aero database),
 /// interpolated linearly in Mach and clamped at its ends.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CdTable(PointTable<CD_TABLE_CAPACITY, 1>);
 
 impl Default for CdTable {
@@ -275,7 +281,7 @@ impl CdTable {
 ///
 /// The defaults are this project's vehicle for the paper's scenario; the reasoning and the
 /// feasibility sweep behind each number are in `docs/guidance.md`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GuidanceSettings {
     /// Node count K of the discretisation (`MIN_NODES..=MAX_NODES`).
     pub nodes: usize,
