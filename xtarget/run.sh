@@ -46,6 +46,7 @@ for t in thumbv7em-none-eabihf riscv32imac-unknown-none-elf; do
 done
 # The two emulated replays run side by side (a few minutes each, soft-float doubles). The
 # emulated stack is 256 MiB: the flight software lives on it (about 2 MB).
+t0=$SECONDS
 $QEMU_ARM -s 268435456 target/thumbv7em-none-eabihf/release/xtarget >"$dir/thumbv7em.out" &
 arm=$!
 $QEMU_RV32 -s 268435456 target/riscv32imac-unknown-none-elf/release/xtarget >"$dir/riscv32imac.out" &
@@ -53,6 +54,7 @@ rv=$!
 status=0
 wait $arm || { echo "thumbv7em-none-eabihf: exit status $?" >&2; status=1; }
 wait $rv || { echo "riscv32imac-unknown-none-elf: exit status $?" >&2; status=1; }
+echo "emulated replays: $((SECONDS - t0)) s wall, side by side"
 line[thumbv7em-none-eabihf]=$(cat "$dir/thumbv7em.out")
 line[riscv32imac-unknown-none-elf]=$(cat "$dir/riscv32imac.out")
 
