@@ -10,7 +10,11 @@ use sil::fly_cmd::{SolverChoice, bus_trace, fly_scenario, load_scenario};
 use sil::setup::from_scenario;
 
 /// The default scenario's first 30 s of flight (three guidance calls), with the trace on.
-fn recorded() -> (Vec<u8>, fsw::guidance::GuidanceSettings, sil::flight::FlightRecord) {
+fn recorded() -> (
+    Vec<u8>,
+    fsw::guidance::GuidanceSettings,
+    sil::flight::FlightRecord,
+) {
     let sc = load_scenario(None, &["sim.capture=true".into(), "sim.t_max_s=30".into()]).unwrap();
     let record = fly_scenario(&sc, SolverChoice::Embedded).unwrap();
     let settings = from_scenario(&sc).unwrap().guidance;
@@ -37,7 +41,11 @@ fn a_recorded_flight_replays_byte_for_byte_and_a_changed_byte_is_found() {
     // lossless, so the ground received the same bytes.
     assert_eq!(down, record.capture_down);
     assert_eq!(up, record.capture_up.len());
-    assert!(record.summary.guidance.solves >= 3, "{:?}", record.summary.guidance);
+    assert!(
+        record.summary.guidance.solves >= 3,
+        "{:?}",
+        record.summary.guidance
+    );
 
     let sum = sil::busreplay::replay_bytes(&trace, None).unwrap();
     assert_eq!(sum.steps, steps.len() as u64);
@@ -58,8 +66,13 @@ fn a_recorded_flight_replays_byte_for_byte_and_a_changed_byte_is_found() {
     let at = step.offset + 16 + step.up.len() + 5;
     let mut bad = trace.clone();
     bad[at] ^= 0x40;
-    let err = sil::busreplay::replay_bytes(&bad, None).unwrap_err().to_string();
-    let want = format!("downlink differs at step {idx} (t = {} us), byte 5", step.now_us);
+    let err = sil::busreplay::replay_bytes(&bad, None)
+        .unwrap_err()
+        .to_string();
+    let want = format!(
+        "downlink differs at step {idx} (t = {} us), byte 5",
+        step.now_us
+    );
     assert!(err.starts_with(&want), "{err}\nwanted {want}");
     // The replay up to just before that step still passes.
     let until = (step.now_us - 1) as f64 * 1e-6;
@@ -74,16 +87,22 @@ fn a_recorded_flight_replays_byte_for_byte_and_a_changed_byte_is_found() {
         ..settings
     };
     let mut changed = bus_trace(&other, SolverChoice::Embedded, &record.trace_steps).unwrap();
-    let err = sil::busreplay::replay_bytes(&changed, None).unwrap_err().to_string();
+    let err = sil::busreplay::replay_bytes(&changed, None)
+        .unwrap_err()
+        .to_string();
     assert!(err.starts_with("downlink differs at step"), "{err}");
     // A trace cut inside a step is refused with the place, after replaying what is whole.
     changed = trace[..trace.len() - 3].to_vec();
-    let err = sil::busreplay::replay_bytes(&changed, None).unwrap_err().to_string();
+    let err = sil::busreplay::replay_bytes(&changed, None)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("the trace ends inside the"), "{err}");
     // A step that goes back in time.
     let mut back = trace.clone();
     back.extend_from_slice(&step_header(1, 0, 0));
-    let err = sil::busreplay::replay_bytes(&back, None).unwrap_err().to_string();
+    let err = sil::busreplay::replay_bytes(&back, None)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("goes back in time"), "{err}");
 }
 
@@ -114,7 +133,10 @@ fn sil_bus_replay_prints_the_summary_line_and_fails_on_a_bad_file() {
     let line = String::from_utf8_lossy(&o.stdout).trim().to_string();
     let sum = sil::busreplay::replay_bytes(&std::fs::read(&trace).unwrap(), None).unwrap();
     assert_eq!(line, sum.to_string());
-    assert!(line.starts_with("replay steps=") && line.contains("down_fnv="), "{line}");
+    assert!(
+        line.starts_with("replay steps=") && line.contains("down_fnv="),
+        "{line}"
+    );
     let o = sil(&["bus", "replay", "--json", trace.to_str().unwrap()]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["steps"].as_u64(), Some(sum.steps));
@@ -125,6 +147,9 @@ fn sil_bus_replay_prints_the_summary_line_and_fails_on_a_bad_file() {
     let o = sil(&["bus", "replay", junk.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("junk.bin") && err.contains("not a bus trace"), "{err}");
+    assert!(
+        err.contains("junk.bin") && err.contains("not a bus trace"),
+        "{err}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
