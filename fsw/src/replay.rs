@@ -390,18 +390,25 @@ impl core::fmt::Display for ReplayError {
     }
 }
 
+/// Trace time between two progress reports of [`replay`], µs.
+pub const PROGRESS_PERIOD_US: u64 = 10_000_000;
+
 const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
 const FNV_PRIME: u64 = 0x0000_0100_0000_01b3;
 
 /// Replays `trace` into `fsw` (freshly constructed with the trace's settings and solver),
 /// up to and including the last step at or before `until_us` (all steps when `None`), and
 /// compares every downlink byte with the recording. Stops at the first difference.
+/// `progress` is called with the summary so far after the first step at or past each
+/// multiple of [`PROGRESS_PERIOD_US`] of trace time (long replays, e.g. under an emulator).
 pub fn replay<P: TrajectoryPlanner, S: ConicSolver, C: CycleCounter>(
     trace: &Trace<'_>,
     fsw: &mut FlightSoftware<P, S>,
     until_us: Option<u64>,
     counter: &mut C,
+    progress: &mut dyn FnMut(&ReplaySummary),
 ) -> Result<ReplaySummary, ReplayError> {
+    let mut next_progress_us = PROGRESS_PERIOD_US;
     let mut sum = ReplaySummary {
         steps: 0,
         up_bytes: 0,
@@ -451,6 +458,10 @@ pub fn replay<P: TrajectoryPlanner, S: ConicSolver, C: CycleCounter>(
         sum.up_bytes += step.up.len() as u64;
         sum.down_bytes += at as u64;
         sum.last_us = step.now_us;
+        if step.now_us >= next_progress_us {
+            progress(&sum);
+            next_progress_us = (step.now_us / PROGRESS_PERIOD_US + 1) * PROGRESS_PERIOD_US;
+        }
     }
     Ok(sum)
 }

@@ -55,7 +55,7 @@ fn replay_into<P: TrajectoryPlanner, S: ConicSolver>(
     fsw: &mut FlightSoftware<P, S>,
     until_us: Option<u64>,
 ) -> anyhow::Result<ReplaySummary> {
-    replay(trace, fsw, until_us, &mut NullCounter).map_err(|e| anyhow::anyhow!("{e}"))
+    replay(trace, fsw, until_us, &mut NullCounter, &mut |_| {}).map_err(|e| anyhow::anyhow!("{e}"))
 }
 
 /// Runs `sil bus replay FILE`: prints the summary line (the same line the cross-target

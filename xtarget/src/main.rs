@@ -32,9 +32,18 @@ static TRACE: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/trace.bin"));
 /// K = 64 plus 10 %). The size does not change the results, only what fits.
 type Solver = IpmSolver<108_800, 56_200>;
 
-/// Replays the embedded trace; writes the summary or the error to `out`; returns the exit
-/// status.
-fn check(out: &mut dyn Write) -> i32 {
+/// The target's name in progress lines.
+const TARGET: &str = if cfg!(target_arch = "arm") {
+    "thumbv7em"
+} else if cfg!(target_arch = "riscv32") {
+    "riscv32imac"
+} else {
+    "host"
+};
+
+/// Replays the embedded trace; writes the summary or the error to `out` and a progress line
+/// every 10 s of flight to `err`; returns the exit status.
+fn check(out: &mut dyn Write, err: &mut dyn Write) -> i32 {
     if TRACE.is_empty() {
         let _ = writeln!(
             out,
@@ -57,7 +66,15 @@ fn check(out: &mut dyn Write) -> i32 {
         return 2;
     }
     let mut fsw = FlightSoftware::new(Scvx::new(*trace.settings()), Solver::new());
-    match replay(&trace, &mut fsw, None, &mut NullCounter) {
+    let mut progress = |sum: &fsw::replay::ReplaySummary| {
+        let _ = writeln!(
+            err,
+            "xtarget {TARGET}: t = {} s replayed, {} downlink bytes identical",
+            sum.last_us / 1_000_000,
+            sum.down_bytes
+        );
+    };
+    match replay(&trace, &mut fsw, None, &mut NullCounter, &mut progress) {
         Ok(sum) => {
             let _ = writeln!(out, "{sum}");
             0
@@ -80,11 +97,20 @@ fn main() -> std::process::ExitCode {
                 .map_err(|_| core::fmt::Error)
         }
     }
+    struct Stderr;
+    impl Write for Stderr {
+        fn write_str(&mut self, s: &str) -> core::fmt::Result {
+            use std::io::Write as _;
+            std::io::stderr()
+                .write_all(s.as_bytes())
+                .map_err(|_| core::fmt::Error)
+        }
+    }
     // The flight software holds the planner and the solver workspace (about 2 MB): a big
     // stack, as `sil` uses.
     let status = std::thread::Builder::new()
         .stack_size(256 << 20)
-        .spawn(|| check(&mut Stdout))
+        .spawn(|| check(&mut Stdout, &mut Stderr))
         .ok()
         .and_then(|h| h.join().ok())
         .unwrap_or(101);
@@ -114,10 +140,11 @@ mod rt {
         }
     }
 
-    struct Stdout;
-    impl core::fmt::Write for Stdout {
+    /// A file descriptor as a `core::fmt::Write` (1: stdout, 2: stderr).
+    struct Fd(usize);
+    impl core::fmt::Write for Fd {
         fn write_str(&mut self, s: &str) -> core::fmt::Result {
-            write(1, s.as_bytes());
+            write(self.0, s.as_bytes());
             Ok(())
         }
     }
@@ -125,13 +152,13 @@ mod rt {
     /// Entered from `_start` with the stack the emulator set up.
     #[unsafe(no_mangle)]
     extern "C" fn xtarget_main() -> ! {
-        exit(super::check(&mut Stdout))
+        exit(super::check(&mut Fd(1), &mut Fd(2)))
     }
 
     #[panic_handler]
     fn panic(info: &core::panic::PanicInfo<'_>) -> ! {
         use core::fmt::Write as _;
-        let _ = writeln!(Stdout, "xtarget: panic: {info}");
+        let _ = writeln!(Fd(1), "xtarget: panic: {info}");
         exit(101)
     }
 
