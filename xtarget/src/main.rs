@@ -88,29 +88,24 @@ fn check(out: &mut dyn Write, err: &mut dyn Write) -> i32 {
 
 #[cfg(not(target_os = "none"))]
 fn main() -> std::process::ExitCode {
-    struct Stdout;
-    impl Write for Stdout {
+    /// Standard output (`false`) or standard error (`true`) as a `core::fmt::Write`.
+    struct Std(bool);
+    impl Write for Std {
         fn write_str(&mut self, s: &str) -> core::fmt::Result {
             use std::io::Write as _;
-            std::io::stdout()
-                .write_all(s.as_bytes())
-                .map_err(|_| core::fmt::Error)
-        }
-    }
-    struct Stderr;
-    impl Write for Stderr {
-        fn write_str(&mut self, s: &str) -> core::fmt::Result {
-            use std::io::Write as _;
-            std::io::stderr()
-                .write_all(s.as_bytes())
-                .map_err(|_| core::fmt::Error)
+            let r = if self.0 {
+                std::io::stderr().write_all(s.as_bytes())
+            } else {
+                std::io::stdout().write_all(s.as_bytes())
+            };
+            r.map_err(|_| core::fmt::Error)
         }
     }
     // The flight software holds the planner and the solver workspace (about 2 MB): a big
     // stack, as `sil` uses.
     let status = std::thread::Builder::new()
         .stack_size(256 << 20)
-        .spawn(|| check(&mut Stdout, &mut Stderr))
+        .spawn(|| check(&mut Std(false), &mut Std(true)))
         .ok()
         .and_then(|h| h.join().ok())
         .unwrap_or(101);
