@@ -44,8 +44,8 @@ pub const VERSION: u32 = 1;
 pub const HEADER_BYTES: usize = 20;
 /// Bytes of a step's header (time and the two lengths).
 pub const STEP_HEADER_BYTES: usize = 16;
-/// Largest encoded settings a trace may carry (the postcard encoding of
-/// [`GuidanceSettings`] is about 700 bytes).
+/// Largest encoded settings a trace may carry (the postcard encoding of the default
+/// scenario's [`GuidanceSettings`] is 878 bytes).
 pub const MAX_SETTINGS_BYTES: usize = 2048;
 
 /// The solver backend a trace was flown with (its guidance output depends on it).
@@ -58,11 +58,19 @@ pub enum TraceSolver {
 }
 
 impl TraceSolver {
+    /// The code stored in the header (byte 12).
     fn code(self) -> u8 {
         match self {
             Self::Embedded => 0,
             Self::Clarabel => 1,
         }
+    }
+
+    /// The backend a header code names.
+    fn from_code(code: u8) -> Option<Self> {
+        [Self::Embedded, Self::Clarabel]
+            .into_iter()
+            .find(|s| s.code() == code)
     }
 }
 
@@ -185,11 +193,7 @@ impl<'a> Trace<'a> {
             return Err(TraceError::Version(version));
         }
         let code = *bytes.get(12).ok_or(header)?;
-        let solver = match code {
-            0 => TraceSolver::Embedded,
-            1 => TraceSolver::Clarabel,
-            c => return Err(TraceError::Solver(c)),
-        };
+        let solver = TraceSolver::from_code(code).ok_or(TraceError::Solver(code))?;
         let s = le_u32(bytes, 16).ok_or(header)? as usize;
         if s > MAX_SETTINGS_BYTES {
             return Err(TraceError::Settings {
@@ -393,8 +397,18 @@ impl core::fmt::Display for ReplayError {
 /// Trace time between two progress reports of [`replay`], µs.
 pub const PROGRESS_PERIOD_US: u64 = 10_000_000;
 
-const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
-const FNV_PRIME: u64 = 0x0000_0100_0000_01b3;
+/// The FNV-1a (64-bit) offset basis: the hash of no bytes.
+pub const FNV1A_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// FNV-1a (64-bit) of `bytes`, continuing from `h` ([`FNV1A_OFFSET`] to start). The
+/// downlink fingerprint of [`ReplaySummary`]; also usable for any byte stream that host and
+/// target must agree on.
+pub fn fnv1a(mut h: u64, bytes: &[u8]) -> u64 {
+    for &b in bytes {
+        h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
 
 /// Replays `trace` into `fsw` (freshly constructed with the trace's settings and solver),
 /// up to and including the last step at or before `until_us` (all steps when `None`), and
@@ -414,7 +428,7 @@ pub fn replay<P: TrajectoryPlanner, S: ConicSolver, C: CycleCounter>(
         up_bytes: 0,
         down_bytes: 0,
         last_us: 0,
-        down_fnv: FNV_OFFSET,
+        down_fnv: FNV1A_OFFSET,
     };
     let mut buf = [0u8; 1024];
     for step in trace.steps() {
@@ -430,19 +444,18 @@ pub fn replay<P: TrajectoryPlanner, S: ConicSolver, C: CycleCounter>(
             if n == 0 {
                 break;
             }
-            for (i, &got) in buf[..n].iter().enumerate() {
-                let expected = step.down.get(at + i).copied();
-                if expected != Some(got) {
-                    return Err(ReplayError::Mismatch {
-                        step: sum.steps,
-                        now_us: step.now_us,
-                        offset: at + i,
-                        expected,
-                        got: Some(got),
-                    });
-                }
-                sum.down_fnv = (sum.down_fnv ^ u64::from(got)).wrapping_mul(FNV_PRIME);
+            let emitted = &buf[..n];
+            let recorded = step.down.get(at..).unwrap_or(&[]);
+            if let Some(i) = (0..n).find(|&i| recorded.get(i) != emitted.get(i)) {
+                return Err(ReplayError::Mismatch {
+                    step: sum.steps,
+                    now_us: step.now_us,
+                    offset: at + i,
+                    expected: recorded.get(i).copied(),
+                    got: emitted.get(i).copied(),
+                });
             }
+            sum.down_fnv = fnv1a(sum.down_fnv, emitted);
             at += n;
         }
         if at != step.down.len() {

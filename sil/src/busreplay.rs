@@ -12,7 +12,6 @@ use fsw::exec::NullCounter;
 use fsw::guidance::scvx::Scvx;
 use fsw::replay::{ReplaySummary, Trace, TraceSolver, replay};
 use fsw::solver::{ClarabelSolver, ConicSolver};
-use fsw::traj::TrajectoryPlanner;
 
 use crate::fly_cmd::EmbeddedSolver;
 
@@ -33,7 +32,8 @@ pub fn replay_bytes(bytes: &[u8], until_s: Option<f64>) -> anyhow::Result<Replay
     ) -> anyhow::Result<ReplaySummary> {
         let planner = Scvx::new(*trace.settings());
         let mut fsw = Box::new(FlightSoftware::new(planner, solver));
-        replay_into(trace, &mut fsw, until_us)
+        replay(trace, &mut fsw, until_us, &mut NullCounter, &mut |_| {})
+            .map_err(|e| anyhow::anyhow!("{e}"))
     }
     // The planner and the solver workspace are large: build them on a big stack, as
     // `sil fly` does.
@@ -48,14 +48,6 @@ pub fn replay_bytes(bytes: &[u8], until_s: Option<f64>) -> anyhow::Result<Replay
             .join()
             .map_err(|_| anyhow::anyhow!("the replay thread panicked"))?
     })
-}
-
-fn replay_into<P: TrajectoryPlanner, S: ConicSolver>(
-    trace: &Trace<'_>,
-    fsw: &mut FlightSoftware<P, S>,
-    until_us: Option<u64>,
-) -> anyhow::Result<ReplaySummary> {
-    replay(trace, fsw, until_us, &mut NullCounter, &mut |_| {}).map_err(|e| anyhow::anyhow!("{e}"))
 }
 
 /// Runs `sil bus replay FILE`: prints the summary line (the same line the cross-target

@@ -22,12 +22,6 @@ fn recorded() -> (
     (trace, settings, record)
 }
 
-fn fnv(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
-    })
-}
-
 #[test]
 fn a_recorded_flight_replays_byte_for_byte_and_a_changed_byte_is_found() {
     let (trace, settings, record) = recorded();
@@ -51,7 +45,10 @@ fn a_recorded_flight_replays_byte_for_byte_and_a_changed_byte_is_found() {
     assert_eq!(sum.steps, steps.len() as u64);
     assert_eq!(sum.up_bytes, up as u64);
     assert_eq!(sum.down_bytes, down.len() as u64);
-    assert_eq!(sum.down_fnv, fnv(&down));
+    assert_eq!(
+        sum.down_fnv,
+        fsw::replay::fnv1a(fsw::replay::FNV1A_OFFSET, &down)
+    );
     assert_eq!(sum.last_us, steps.last().unwrap().now_us);
 
     // One downlink byte changed, in a step after the first guidance call: found at that
@@ -152,4 +149,26 @@ fn sil_bus_replay_prints_the_summary_line_and_fails_on_a_bad_file() {
         "{err}"
     );
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A flight flown with Clarabel records that in its header and replays with Clarabel; the
+/// same steps under an embedded-solver header differ at the first plan (the two solvers'
+/// solutions differ in their last bits).
+#[test]
+fn a_clarabel_flight_replays_with_clarabel() {
+    let sc = load_scenario(None, &["sim.capture=true".into(), "sim.t_max_s=12".into()]).unwrap();
+    let record = fly_scenario(&sc, SolverChoice::Clarabel).unwrap();
+    let settings = from_scenario(&sc).unwrap().guidance;
+    let trace = bus_trace(&settings, SolverChoice::Clarabel, &record.trace_steps).unwrap();
+    assert_eq!(
+        Trace::parse(&trace).unwrap().solver(),
+        fsw::replay::TraceSolver::Clarabel
+    );
+    let sum = sil::busreplay::replay_bytes(&trace, None).unwrap();
+    assert_eq!(sum.down_bytes, record.capture_down.len() as u64);
+    let relabelled = bus_trace(&settings, SolverChoice::Embedded, &record.trace_steps).unwrap();
+    let err = sil::busreplay::replay_bytes(&relabelled, None)
+        .unwrap_err()
+        .to_string();
+    assert!(err.starts_with("downlink differs at step"), "{err}");
 }

@@ -41,6 +41,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::flight::FlightSetup;
 use disperse::{DispersionConfig, Group};
+use fsw::replay::{FNV1A_OFFSET, fnv1a};
 
 /// SplitMix64 finaliser (Steele, Lea, Flood 2014): a bijective 64-bit mix.
 pub fn splitmix64(x: u64) -> u64 {
@@ -157,7 +158,7 @@ impl CampaignSpec {
 /// each run's forecast is loaded from its own wind, and the solver (what the CLI records: a
 /// scenario's `[guidance]` table changes the flights too).
 pub fn fingerprint_of(base: &base::Base) -> String {
-    let mut h = fnv1a(0xcbf2_9ce4_8422_2325, fingerprint(&base.setup).as_bytes());
+    let mut h = fnv1a(FNV1A_OFFSET, fingerprint(&base.setup).as_bytes());
     h = fnv1a(h, format!("{:?}", base.guidance).as_bytes());
     h = fnv1a(
         h,
@@ -171,30 +172,15 @@ pub fn fingerprint_of(base: &base::Base) -> String {
     format!("{h:016x}")
 }
 
-fn fnv1a(mut h: u64, bytes: &[u8]) -> u64 {
-    for &byte in bytes {
-        h ^= u64::from(byte);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    h
-}
-
 /// FNV-1a hash (hex) of the base setup's debug form (every field, floats in shortest
 /// round-trip form), and the aero database's name and metadata (not its tables).
 pub fn fingerprint(base: &FlightSetup) -> String {
     let mut b = base.clone();
     b.database = None;
     let text = format!("{b:?}");
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for byte in text.bytes() {
-        h ^= u64::from(byte);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
+    let mut h = fnv1a(FNV1A_OFFSET, text.as_bytes());
     if let Some(db) = &base.database {
-        for byte in format!("{}{:?}", db.name, db.metadata).bytes() {
-            h ^= u64::from(byte);
-            h = h.wrapping_mul(0x0100_0000_01b3);
-        }
+        h = fnv1a(h, format!("{}{:?}", db.name, db.metadata).as_bytes());
     }
     format!("{h:016x}")
 }
