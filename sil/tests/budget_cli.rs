@@ -4,9 +4,11 @@
 use std::process::Command;
 
 fn budget_with(limits: &str) -> std::process::Output {
-    let dir = std::env::temp_dir().join(format!("rlv-budget-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join(format!("b{}.toml", limits.len()));
+    let dir = tempfile::Builder::new()
+        .prefix("rlv-budget-")
+        .tempdir()
+        .unwrap();
+    let file = dir.path().join("budgets.toml");
     std::fs::write(&file, limits).unwrap();
     Command::new(env!("CARGO_BIN_EXE_sil"))
         .args(["budget", "--json", "--check", file.to_str().unwrap()])

@@ -1,7 +1,6 @@
 //! `sil bus decode` on a capture made through the link model, on random bytes, and on a
 //! missing file.
 
-use std::path::PathBuf;
 use std::process::Command;
 
 use fsw::bus::{Transmitter, vectors};
@@ -9,10 +8,12 @@ use fsw::config::MAX_FRAME_BYTES;
 use rand::{RngCore, SeedableRng};
 use sil::link::{LinkConfig, LinkPipe};
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rlv-sil-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+/// A scratch directory of the calling test's own, removed when it is dropped.
+fn scratch() -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix("rlv-sil-test-")
+        .tempdir()
+        .unwrap()
 }
 
 fn sil(args: &[&str]) -> std::process::Output {
@@ -48,7 +49,8 @@ fn capture() -> (Vec<u8>, sil::link::PipeStats) {
 #[test]
 fn decodes_a_link_capture_and_counts_its_faults() {
     let (bytes, stats) = capture();
-    let path = scratch("capture.bin");
+    let dir = scratch();
+    let path = dir.path().join("capture.bin");
     std::fs::write(&path, &bytes).unwrap();
     let out = sil(&["bus", "decode", path.to_str().unwrap(), "--json"]);
     assert!(
@@ -89,7 +91,8 @@ fn random_bytes_give_counted_errors_and_exit_zero() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
     let mut bytes = vec![0u8; 64 * 1024];
     rng.fill_bytes(&mut bytes);
-    let path = scratch("random.bin");
+    let dir = scratch();
+    let path = dir.path().join("random.bin");
     std::fs::write(&path, &bytes).unwrap();
     let out = sil(&["bus", "decode", path.to_str().unwrap()]);
     assert!(out.status.success());

@@ -416,7 +416,8 @@ fn malformed_campaign_files_are_reported_with_their_place() {
     let e = format!("{:#}", output::read_dir(&dir).unwrap_err());
     assert!(e.contains("line 1") && e.contains("header"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
-    let toml_path = tmp("disp").join("d.toml");
+    let disp = tmp("disp");
+    let toml_path = disp.join("d.toml");
     std::fs::write(&toml_path, "cd_rel = [0.2, -0.2]\n").unwrap();
     let e = format!(
         "{:#}",
@@ -429,6 +430,7 @@ fn malformed_campaign_files_are_reported_with_their_place() {
         sil::mc::cli::read_dispersions(&toml_path).unwrap_err()
     );
     assert!(e.contains("cd_rell") && e.contains("line 1"), "{e}");
+    let _ = std::fs::remove_dir_all(&disp);
 }
 
 #[derive(Parser)]

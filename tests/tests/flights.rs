@@ -62,7 +62,11 @@ fn same_scenario_and_seed_give_identical_outputs() {
         v
     };
     assert_eq!(strip(&a), strip(&b));
-    let dir = std::env::temp_dir().join(format!("rlv-det-{}", std::process::id()));
+    let scratch = tempfile::Builder::new()
+        .prefix("rlv-det-")
+        .tempdir()
+        .unwrap();
+    let dir = scratch.path();
     let opts = sil::report::ReportOptions {
         plots: false,
         ..Default::default()

@@ -16,10 +16,12 @@ fn tools_bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_tools"))
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rlv-aerodb-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+/// A scratch directory of the calling test's own, removed when it is dropped.
+fn scratch() -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix("rlv-aerodb-")
+        .tempdir()
+        .unwrap()
 }
 
 #[test]
@@ -48,7 +50,8 @@ fn the_command_with_defaults_writes_the_shipped_bytes() {
         (None, "booster_newtonian.csv"),
         (Some("--empirical"), "booster_reference.csv"),
     ] {
-        let out = tmp(file);
+        let dir = scratch();
+        let out = dir.path().join(file);
         let mut cmd = tools_bin();
         cmd.arg("aerodb").arg("--out").arg(&out);
         if let Some(f) = flag {
@@ -211,14 +214,18 @@ fn bad_arguments_are_named() {
 
 #[test]
 fn lawgs_input_gives_the_same_database_as_the_generated_body() {
-    let wgs = tmp("body.wgs");
+    let dir = scratch();
+    let wgs = dir.path().join("body.wgs");
     let st = tools_bin()
         .args(["lawgs", "--n-circ", "32", "--out"])
         .arg(&wgs)
         .output()
         .unwrap();
     assert!(st.status.success());
-    let (a, b) = (tmp("from_body.csv"), tmp("from_lawgs.csv"));
+    let (a, b) = (
+        dir.path().join("from_body.csv"),
+        dir.path().join("from_lawgs.csv"),
+    );
     let args = [
         "aerodb",
         "--mach",
@@ -255,7 +262,8 @@ fn lawgs_input_gives_the_same_database_as_the_generated_body() {
 
 #[test]
 fn plots_are_png_files() {
-    let png = tmp("fig5.png");
+    let dir = scratch();
+    let png = dir.path().join("fig5.png");
     let o = tools_bin()
         .args(["aeroplot", "--in"])
         .arg(data_dir().join("booster_reference.csv"))
