@@ -17,11 +17,17 @@ fn main() {
         .skip(1)
         .filter_map(|s| s.parse().ok())
         .collect();
-    let (k, reps) = (
-        a.first().copied().unwrap_or(50),
-        a.get(1).copied().unwrap_or(100),
-    );
-    let p = match std::env::args().nth(1).filter(|s| s.ends_with(".cbf")) {
+    let cbf = std::env::args().nth(1).filter(|s| s.ends_with(".cbf"));
+    // `K REPS` for the generated problem, `FILE.cbf REPS` for a file.
+    let (k, reps) = if cbf.is_some() {
+        (0, a.first().copied().unwrap_or(100))
+    } else {
+        (
+            a.first().copied().unwrap_or(50),
+            a.get(1).copied().unwrap_or(100),
+        )
+    };
+    let p = match cbf {
         Some(f) => tools::socp::cbf::parse(&std::fs::read_to_string(f).unwrap()).unwrap(),
         None => match std::env::var("DENSE") {
             Ok(v) => {
