@@ -6,9 +6,12 @@
 #    (`sim.capture=true`) and writes `trace.bin`: every uplink byte the flight software
 #    received and every downlink byte it emitted, step by step (`fsw::replay`).
 # 2. `sil bus replay` replays it into a fresh flight software on the host.
-# 3. `xtarget` is built with the trace embedded for the host, `thumbv7em-none-eabihf` and
-#    `riscv32imac-unknown-none-elf`, and the two target builds run under QEMU's user-mode
-#    emulators (`qemu-arm`, `qemu-riscv32`; Debian package `qemu-user-static`).
+# 3. `xtarget` is built with the trace embedded for the host, `thumbv7em-none-eabihf` (twice:
+#    as the target defaults, single-precision FPU with doubles in software, and with
+#    `-C target-cpu=cortex-m7`, the Cortex-M7's double-precision FPU of STM32H7-class flight
+#    computers) and `riscv32imac-unknown-none-elf`, and the three target builds run under
+#    QEMU's user-mode emulators (`qemu-arm`, `qemu-riscv32`; Debian package
+#    `qemu-user-static`).
 # Every replay compares each downlink byte with the recording and prints one summary line;
 # the check passes when every run succeeds and all the lines are equal.
 #
@@ -44,22 +47,32 @@ line[host-xtarget]=$(target/release/xtarget)
 for t in thumbv7em-none-eabihf riscv32imac-unknown-none-elf; do
   cargo build --release -q -p xtarget --target "$t"
 done
-# The two emulated replays run side by side (a few minutes each, soft-float doubles). The
-# emulated stack is 256 MiB: the flight software lives on it (about 2 MB).
+# The double-precision build has its own target directory, so that the two builds do not
+# replace each other.
+m7=target/xtarget-cortex-m7
+CARGO_TARGET_DIR=$m7 RUSTFLAGS="-C target-cpu=cortex-m7" \
+  cargo build --release -q -p xtarget --target thumbv7em-none-eabihf
+# The emulated replays run side by side (about 2 minutes each with doubles in software,
+# 15 s with the Cortex-M7's). The emulated stack is 256 MiB: the flight software lives on it
+# (about 2 MB).
 t0=$SECONDS
 $QEMU_ARM -s 268435456 target/thumbv7em-none-eabihf/release/xtarget >"$dir/thumbv7em.out" &
 arm=$!
 $QEMU_RV32 -s 268435456 target/riscv32imac-unknown-none-elf/release/xtarget >"$dir/riscv32imac.out" &
 rv=$!
 status=0
+$QEMU_ARM -s 268435456 "$m7/thumbv7em-none-eabihf/release/xtarget" >"$dir/cortex-m7.out" ||
+  { echo "thumbv7em-none-eabihf (cortex-m7): exit status $?" >&2; status=1; }
 wait $arm || { echo "thumbv7em-none-eabihf: exit status $?" >&2; status=1; }
 wait $rv || { echo "riscv32imac-unknown-none-elf: exit status $?" >&2; status=1; }
 echo "emulated replays: $((SECONDS - t0)) s wall, side by side"
 line[thumbv7em-none-eabihf]=$(cat "$dir/thumbv7em.out")
+line[thumbv7em-cortex-m7-fp64]=$(cat "$dir/cortex-m7.out")
 line[riscv32imac-unknown-none-elf]=$(cat "$dir/riscv32imac.out")
 
 ref=${line[host-sil]}
-for k in host-sil host-xtarget thumbv7em-none-eabihf riscv32imac-unknown-none-elf; do
+for k in host-sil host-xtarget thumbv7em-none-eabihf thumbv7em-cortex-m7-fp64 \
+  riscv32imac-unknown-none-elf; do
   printf '%-30s %s\n' "$k" "${line[$k]}"
   [ "${line[$k]}" = "$ref" ] || { echo "xtarget/run.sh: $k differs from the host" >&2; status=1; }
 done
@@ -67,5 +80,5 @@ case "$ref" in
   "replay steps="*) ;;
   *) echo "xtarget/run.sh: the host replay failed" >&2; status=1 ;;
 esac
-[ $status -eq 0 ] && echo "xtarget/run.sh: identical on the host and both targets"
+[ $status -eq 0 ] && echo "xtarget/run.sh: identical on the host and the three target builds"
 exit $status

@@ -4,14 +4,16 @@
 //! `trace.bin`) through the flight software, with the embedded SOCP solver, and checks that
 //! every downlink byte equals the recording (`fsw::replay`). Built for a flight target
 //! (`thumbv7em-none-eabihf`, `riscv32imac-unknown-none-elf`) it is a freestanding program
-//! with no runtime but three Linux system calls (`write`, `exit`), so it runs under QEMU's
+//! with no runtime but two Linux system calls (`write`, `exit_group`), so it runs under QEMU's
 //! user-mode emulator (`qemu-arm`, `qemu-riscv32`); built for the host it is an ordinary
 //! program. Every build prints the same one-line summary (`fsw::replay::ReplaySummary`):
 //! equal lines on the host and the targets show that the flight code computes bit-identical
 //! results on them.
 //!
 //! The trace is embedded at build time: `RLV_TRACE=path/to/trace.bin cargo build -p
-//! xtarget --release --target riscv32imac-unknown-none-elf`. `xtarget/run.sh` does the
+//! xtarget --release --target riscv32imac-unknown-none-elf`. For a Cortex-M7 with its
+//! double-precision FPU, build `thumbv7em-none-eabihf` with `RUSTFLAGS="-C
+//! target-cpu=cortex-m7"` (the default build leaves doubles to software). `xtarget/run.sh` does the
 //! whole check (`docs/xtarget.md`). Exit status: 0 identical, 1 a difference (printed with
 //! its step and byte), 2 no or a malformed trace.
 #![cfg_attr(target_os = "none", no_std, no_main)]
