@@ -61,7 +61,9 @@ arm=$!
 $QEMU_RV32 -s 268435456 target/riscv32imac-unknown-none-elf/release/xtarget >"$dir/riscv32imac.out" &
 rv=$!
 status=0
-$QEMU_ARM -s 268435456 "$m7/thumbv7em-none-eabihf/release/xtarget" >"$dir/cortex-m7.out" ||
+# Both ARM builds call themselves `thumbv7em` in their progress lines: this one's are tagged.
+$QEMU_ARM -s 268435456 "$m7/thumbv7em-none-eabihf/release/xtarget" >"$dir/cortex-m7.out" \
+  2> >(sed -u 's/^/[cortex-m7] /' >&2) ||
   { echo "thumbv7em-none-eabihf (cortex-m7): exit status $?" >&2; status=1; }
 wait $arm || { echo "thumbv7em-none-eabihf: exit status $?" >&2; status=1; }
 wait $rv || { echo "riscv32imac-unknown-none-elf: exit status $?" >&2; status=1; }
