@@ -7,6 +7,13 @@
 //! exceeded. Timing figures come from the nominal flight flown with the host's clock as the
 //! flight software's cycle counter: they are reported beside their budgets, never gated (the
 //! machine is shared and noisy).
+//!
+//! The solver comparison (issue 9) flies one cold nominal guidance call at K = 30 and
+//! K = 50 through [`Paired`], which hands every SOCP the planner builds to both backends:
+//! the embedded solver (its answer is the one the planner uses, so the sequence is the
+//! flight's) and the Clarabel adapter. Each SOCP is timed on both, in one run, on the same
+//! problem; the report gives the times per SOCP and per call and their ratios, beside the
+//! issue's target of 3×. The ratios are host wall-clock figures and are not gated either.
 
 use std::collections::BTreeMap;
 use std::mem::size_of;
@@ -14,8 +21,12 @@ use std::path::PathBuf;
 
 use fsw::FlightSoftware;
 use fsw::guidance::scvx::Scvx;
+use fsw::solver::{
+    ClarabelSolver, ConicProblem, ConicSolver, ProblemError, SolveInfo, SolveStatus, SolverSettings,
+};
 use fsw::traj::{Trajectory, TrajectoryPlanner};
 use serde::{Deserialize, Serialize};
+use std::time::Instant;
 
 use crate::fly_cmd::{EmbeddedSolver, SolverChoice, fly_scenario, load_scenario};
 use crate::setup::from_scenario;
@@ -50,8 +61,175 @@ pub struct BudgetReport {
     pub timing_ms: BTreeMap<String, f64>,
     /// Cycle slips per rate group (control, mode, telemetry, guidance).
     pub cycle_slips: [u32; 4],
+    /// Embedded solver against the Clarabel adapter on one cold guidance call per node count.
+    pub solver_comparison: Vec<SolverComparison>,
     /// Memory items over their limit (with `--check`).
     pub exceeded: Vec<String>,
+}
+
+/// The issue 9 speed target: the embedded solver at least this many times faster.
+pub const TARGET_SPEEDUP: f64 = 3.0;
+
+/// Timed solves of each SOCP per backend, after one untimed warm-up; the fastest counts (the
+/// least disturbed by the host).
+const TIMING_REPS: usize = 3;
+
+/// Node counts of the solver comparison (the issue's).
+const COMPARED_NODES: [usize; 2] = [30, 50];
+
+/// One SOCP as both backends solved it.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct PairedSolve {
+    /// Embedded solve with its setup cached (as in flight after the first call), ms.
+    pub embedded_ms: f64,
+    /// Clarabel adapter (setup and solve: what the `clarabel` backend costs per SOCP), ms.
+    pub clarabel_ms: f64,
+    /// Embedded interior-point iterations.
+    pub embedded_iterations: u32,
+    /// Clarabel interior-point iterations.
+    pub clarabel_iterations: u32,
+    /// Embedded status.
+    pub embedded_status: SolveStatus,
+    /// Clarabel status.
+    pub clarabel_status: SolveStatus,
+    /// `|f_e − f_c| / max(1, |f_c|)` of the two objectives (0 unless both are usable).
+    pub rel_objective_diff: f64,
+}
+
+/// A [`ConicSolver`] that solves every problem with the embedded solver (whose answer it
+/// returns) and with the Clarabel adapter, timing both (one untimed warm-up, then
+/// [`TIMING_REPS`] timed solves each, the fastest kept). The embedded setup of the first
+/// problem is timed apart, before its solves.
+pub struct Paired<'a> {
+    /// The embedded solver (its answers drive the planner).
+    pub embedded: &'a mut EmbeddedSolver,
+    /// Settings of the Clarabel adapter (the embedded solver's).
+    pub settings: SolverSettings,
+    /// Every SOCP, in call order.
+    pub solves: Vec<PairedSolve>,
+    /// The embedded setup of the first problem (ordering, symbolic factorisation), ms.
+    pub setup_ms: Vec<f64>,
+    /// Variables and rows of the last problem.
+    pub size: (usize, usize),
+}
+
+fn fastest<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+    let mut best = f64::INFINITY;
+    let mut out = f();
+    for rep in 0..reps {
+        let t0 = Instant::now();
+        let r = f();
+        best = best.min(t0.elapsed().as_secs_f64() * 1e3);
+        if rep + 1 == reps {
+            out = r;
+        }
+    }
+    (best, out)
+}
+
+impl ConicSolver for Paired<'_> {
+    fn solve(
+        &mut self,
+        problem: &ConicProblem<'_>,
+        x: &mut [f64],
+        s: &mut [f64],
+        z: &mut [f64],
+    ) -> Result<SolveInfo, ProblemError> {
+        // The first problem sets the pattern up; the others find it cached (each solve
+        // still checks that, inside its timed part, as in flight).
+        let t0 = Instant::now();
+        self.embedded.setup(problem)?;
+        if self.setup_ms.is_empty() {
+            self.setup_ms.push(t0.elapsed().as_secs_f64() * 1e3);
+        }
+        self.size = (problem.n(), problem.m());
+        let (cla_ms, cla) = {
+            let (mut xc, mut sc, mut zc) = (x.to_vec(), s.to_vec(), z.to_vec());
+            let mut c = ClarabelSolver::new(self.settings);
+            fastest(TIMING_REPS, || c.solve(problem, &mut xc, &mut sc, &mut zc))
+        };
+        let emb = &mut *self.embedded;
+        let (emb_ms, info) = fastest(TIMING_REPS, || emb.solve(problem, x, s, z));
+        let info = info?;
+        let cla = cla?;
+        let usable = info.status.is_usable() && cla.status.is_usable();
+        self.solves.push(PairedSolve {
+            embedded_ms: emb_ms,
+            clarabel_ms: cla_ms,
+            embedded_iterations: info.iterations,
+            clarabel_iterations: cla.iterations,
+            embedded_status: info.status,
+            clarabel_status: cla.status,
+            rel_objective_diff: if usable {
+                (info.objective - cla.objective).abs() / cla.objective.abs().max(1.0)
+            } else {
+                0.0
+            },
+        });
+        Ok(info)
+    }
+}
+
+/// The embedded solver against the Clarabel adapter on one cold guidance call.
+#[derive(Clone, Debug, Serialize)]
+pub struct SolverComparison {
+    /// Nodes.
+    pub nodes: usize,
+    /// Variables of the SOCPs.
+    pub n: usize,
+    /// Rows.
+    pub m: usize,
+    /// Whether the embedded-driven call converged.
+    pub converged: bool,
+    /// Embedded setup (ordering, symbolic factorisation), once per pattern, ms.
+    pub embedded_setup_ms: f64,
+    /// Mean per SOCP, embedded (setup cached), ms.
+    pub embedded_socp_ms: f64,
+    /// Mean per SOCP, Clarabel adapter, ms.
+    pub clarabel_socp_ms: f64,
+    /// Smallest per-SOCP ratio Clarabel / embedded.
+    pub ratio_socp_min: f64,
+    /// Largest per-SOCP ratio Clarabel / embedded.
+    pub ratio_socp_max: f64,
+    /// The call's SOCPs, embedded (one setup included), ms.
+    pub embedded_call_ms: f64,
+    /// The call's SOCPs, Clarabel adapter, ms.
+    pub clarabel_call_ms: f64,
+    /// Per-call ratio Clarabel / embedded (the embedded setup included).
+    pub ratio_call: f64,
+    /// The issue's target for the ratios.
+    pub target_ratio: f64,
+    /// Largest relative objective difference over the SOCPs both solved.
+    pub max_rel_objective_diff: f64,
+    /// Every SOCP of the call.
+    pub solves: Vec<PairedSolve>,
+}
+
+fn compare(nodes: usize, converged: bool, paired: Paired<'_>) -> SolverComparison {
+    let size = paired.size;
+    let sv = &paired.solves;
+    let count = sv.len().max(1) as f64;
+    let emb: f64 = sv.iter().map(|p| p.embedded_ms).sum();
+    let cla: f64 = sv.iter().map(|p| p.clarabel_ms).sum();
+    let setup: f64 = paired.setup_ms.iter().sum();
+    let ratios = sv.iter().map(|p| p.clarabel_ms / p.embedded_ms);
+    SolverComparison {
+        nodes,
+        n: size.0,
+        m: size.1,
+        converged,
+        embedded_setup_ms: setup,
+        embedded_socp_ms: emb / count,
+        clarabel_socp_ms: cla / count,
+        ratio_socp_min: ratios.clone().fold(f64::INFINITY, f64::min),
+        ratio_socp_max: ratios.fold(0.0, f64::max),
+        embedded_call_ms: emb + setup,
+        clarabel_call_ms: cla,
+        ratio_call: cla / (emb + setup),
+        target_ratio: TARGET_SPEEDUP,
+        max_rel_objective_diff: sv.iter().map(|p| p.rel_objective_diff).fold(0.0, f64::max),
+        solves: paired.solves,
+    }
 }
 
 /// Measures the budget.
@@ -68,6 +246,7 @@ pub fn measure() -> anyhow::Result<BudgetReport> {
     put("downlink_buffer", fsw::config::DOWNLINK_BUFFER_BYTES);
     put("bus_receiver", size_of::<fsw::bus::Receiver>());
 
+    let mut comparisons = Vec::new();
     // The solver workspace the nominal guidance problem needs (one cold call) at K = 30 (the
     // default), K = 50 (issue 9 reports both) and the planner's largest node count, which the
     // SIL workspace is sized for.
@@ -80,18 +259,33 @@ pub fn measure() -> anyhow::Result<BudgetReport> {
         let flight = from_scenario(&sc)?;
         let settings = flight.guidance;
         let state = sc.initial_state();
-        let needed = std::thread::scope(|scope| {
+        let compared = COMPARED_NODES.contains(&nodes);
+        let (needed, comparison) = std::thread::scope(|scope| {
             std::thread::Builder::new()
                 .stack_size(256 << 20)
                 .spawn_scoped(scope, move || {
                     let mut planner = Box::new(Scvx::new(settings));
                     let mut solver = Box::new(EmbeddedSolver::new());
                     let mut out = Trajectory::new();
-                    let _ = planner.plan(&state, solver.as_mut(), &mut out);
-                    solver.requirement().bytes()
+                    if !compared {
+                        let _ = planner.plan(&state, solver.as_mut(), &mut out);
+                        return (solver.requirement().bytes(), None);
+                    }
+                    let solver_settings = solver.settings;
+                    let mut paired = Paired {
+                        embedded: solver.as_mut(),
+                        settings: solver_settings,
+                        solves: Vec::new(),
+                        setup_ms: Vec::new(),
+                        size: (0, 0),
+                    };
+                    let report = planner.plan(&state, &mut paired, &mut out);
+                    let cmp = compare(nodes, report.converged, paired);
+                    (solver.requirement().bytes(), Some(cmp))
                 })
-                .map(|h| h.join().unwrap_or(0))
+                .map(|h| h.join().unwrap_or((0, None)))
         })?;
+        comparisons.extend(comparison);
         // No successful setup (a refused problem or a failed thread) reports 0, which a
         // limit would pass: refuse it instead.
         if needed == 0 {
@@ -118,6 +312,7 @@ pub fn measure() -> anyhow::Result<BudgetReport> {
         memory_bytes: memory,
         timing_ms: timing,
         cycle_slips: core::array::from_fn(|k| t.rate_groups[k].slips),
+        solver_comparison: comparisons,
         exceeded: Vec::new(),
     })
 }
@@ -161,6 +356,27 @@ pub fn run(opts: &BudgetOptions) -> anyhow::Result<bool> {
         "cycle slips (control, mode, telemetry, guidance): {:?}",
         report.cycle_slips
     );
+    eprintln!(
+        "solver, one cold guidance call (host wall clock, not gated; target {TARGET_SPEEDUP}x)"
+    );
+    eprintln!(
+        "  K  SOCPs  embedded ms/SOCP  Clarabel ms/SOCP  ratio/SOCP    embedded ms/call  Clarabel ms/call  ratio/call  max rel obj diff"
+    );
+    for c in &report.solver_comparison {
+        eprintln!(
+            "  {:<2} {:>5}  {:>16.2}  {:>16.2}  {:>4.2}-{:<4.2}x  {:>16.1}  {:>16.1}  {:>9.2}x  {:>16.1e}",
+            c.nodes,
+            c.solves.len(),
+            c.embedded_socp_ms,
+            c.clarabel_socp_ms,
+            c.ratio_socp_min,
+            c.ratio_socp_max,
+            c.embedded_call_ms,
+            c.clarabel_call_ms,
+            c.ratio_call,
+            c.max_rel_objective_diff
+        );
+    }
     for e in &report.exceeded {
         eprintln!("BUDGET EXCEEDED: {e}");
     }

@@ -45,6 +45,51 @@ fn committed_budgets_hold_and_a_tight_limit_fails() {
         smaller = needed;
     }
 
+    // The solver comparison: one cold guidance call per node count, every SOCP solved by
+    // both backends on the same problem. The times are reported, never asserted; what is
+    // asserted is that the comparison is of equal answers on the flight's problems.
+    let cmp = report["solver_comparison"].as_array().unwrap();
+    let nodes: Vec<u64> = cmp.iter().map(|c| c["nodes"].as_u64().unwrap()).collect();
+    assert_eq!(nodes, [30, 50]);
+    for c in cmp {
+        let k = c["nodes"].as_u64().unwrap();
+        assert_eq!(c["converged"], true, "K = {k}: the call must converge");
+        // The planner's variable count (7 states and 3 controls per node, 14 virtual-control
+        // entries per interval, the time dilation).
+        assert_eq!(c["n"].as_u64().unwrap(), 10 * k + 14 * (k - 1) + 1);
+        assert_eq!(c["target_ratio"].as_f64().unwrap(), 3.0);
+        let solves = c["solves"].as_array().unwrap();
+        assert!(solves.len() >= 2, "K = {k}: {} SOCPs", solves.len());
+        let (mut emb, mut cla) = (0.0, 0.0);
+        for (i, s) in solves.iter().enumerate() {
+            for side in ["embedded", "clarabel"] {
+                assert_eq!(s[format!("{side}_status")], "Solved", "K = {k}, SOCP {i}");
+                let it = s[format!("{side}_iterations")].as_u64().unwrap();
+                assert!(
+                    (5..=60).contains(&it),
+                    "K = {k}, SOCP {i}: {side} {it} iterations"
+                );
+            }
+            let d = s["rel_objective_diff"].as_f64().unwrap();
+            assert!(d <= 1e-6, "K = {k}, SOCP {i}: objectives differ by {d:e}");
+            emb += s["embedded_ms"].as_f64().unwrap();
+            cla += s["clarabel_ms"].as_f64().unwrap();
+        }
+        // The call figures are the sums of the SOCPs' (plus the one embedded setup).
+        let setup = c["embedded_setup_ms"].as_f64().unwrap();
+        let call_e = c["embedded_call_ms"].as_f64().unwrap();
+        let call_c = c["clarabel_call_ms"].as_f64().unwrap();
+        assert!(setup > 0.0 && (call_e - emb - setup).abs() <= 1e-9 * call_e);
+        assert!((call_c - cla).abs() <= 1e-9 * call_c);
+        let ratio = c["ratio_call"].as_f64().unwrap();
+        assert!((ratio - call_c / call_e).abs() <= 1e-12 * ratio);
+        let (lo, hi) = (
+            c["ratio_socp_min"].as_f64().unwrap(),
+            c["ratio_socp_max"].as_f64().unwrap(),
+        );
+        assert!(lo > 0.0 && lo <= hi && hi.is_finite());
+    }
+
     let tight = budget_with("[memory_bytes]\ntrajectory_table = 100\n");
     assert_eq!(tight.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&tight.stderr).contains("BUDGET EXCEEDED: trajectory_table"));
