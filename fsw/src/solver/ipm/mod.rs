@@ -1330,10 +1330,13 @@ fn limit_scaling(x: f64) -> f64 {
     }
 }
 
-/// Ruiz equilibration of the KKT data, as Clarabel does it: `EQUIL_ITERS` passes of
-/// `D ← D/√‖col‖∞`, `E ← E/√‖row‖∞` over `[P Aᵀ; A 0]` (the row factor averaged within
-/// each second-order cone so that the cone is preserved), cumulative factors kept in
-/// `[EQUIL_MIN, EQUIL_MAX]`. The cost is not scaled (`c = 1`, see the end of the function).
+/// Ruiz equilibration of the KKT data, as Clarabel does it but for two points:
+/// `EQUIL_ITERS` passes of `D ← D/√‖col‖∞`, `E ← E/√‖row‖∞` over `[P Aᵀ; A 0]`, cumulative
+/// factors kept in `[EQUIL_MIN, EQUIL_MAX]`. The row factor is averaged within each
+/// second-order cone in every pass, so that the cone is preserved (Clarabel averages the
+/// cumulative `E` once, after the passes), and the cost is not scaled (`c = 1`, see the end
+/// of the function). Clarabel's exact form saves iterations on guidance but loses `Solved`
+/// statuses in flight (docs/solver.md, "Against the targets", item 8).
 /// Fills `dsc`, `esc`, `sp` (the scaled `c` and `b` are formed on the fly,
 /// `State::put_neg_sc`, `State::put_sb`); uses `dx` and `t1` as scratch. Returns `c`.
 fn equilibrate(p: &ConicProblem<'_>, lay: &Layout, fw: &mut FWs<'_>, iw: &IWs<'_>) -> f64 {
