@@ -625,9 +625,14 @@ impl Scvx {
     }
 
     fn fail(&mut self, status: GuidanceStatus) -> PlanReport {
+        self.report(status, false)
+    }
+
+    /// Records `status` and reports the call from the statistics.
+    fn report(&mut self, status: GuidanceStatus, converged: bool) -> PlanReport {
         self.stats.status = status;
         PlanReport {
-            converged: false,
+            converged,
             iterations: self.stats.iterations as u16,
             solver_iterations: self
                 .stats
@@ -1156,21 +1161,7 @@ impl Scvx {
         if !self.write_output(state, &sc, k, out) {
             return self.fail(GuidanceStatus::ProblemError);
         }
-        self.stats.status = status;
-        PlanReport {
-            converged: true,
-            iterations: self.stats.iterations as u16,
-            solver_iterations: self
-                .stats
-                .records()
-                .iter()
-                .map(|r| r.solver_iterations)
-                .sum(),
-            tf_s: self.stats.tf_s,
-            final_mass_kg: self.stats.final_mass_kg,
-            max_virtual_control: self.stats.max_virtual_control,
-            status_code: status as u8,
-        }
+        self.report(status, true)
     }
 }
 
