@@ -98,7 +98,7 @@ pub struct PairedSolve {
 
 /// A [`ConicSolver`] that solves every problem with the embedded solver (whose answer it
 /// returns) and with the Clarabel adapter, timing both (one untimed warm-up, then
-/// [`TIMING_REPS`] timed solves each, the fastest kept). The embedded setup of the first
+/// three timed solves each, the fastest kept). The embedded setup of the first
 /// problem is timed apart, before its solves.
 pub struct Paired<'a> {
     /// The embedded solver (its answers drive the planner).
