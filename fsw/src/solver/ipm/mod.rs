@@ -145,9 +145,8 @@ pub const fn workspace_f64_len(
     // (`t1` lives in the KKT-solve scratch, `tx` and `P ξ` in `dx`, `t2` in `ds` and the
     // checked solve's candidate in `[dx; dz]`: never live at the same time as their hosts.)
     // 5 dim: `dinv`, `rhs`, the 2-dim KKT-solve scratch and `[x1; z1]`.
-    // (`λ = W z` is formed where it is needed, in the KKT-solve scratch: `cones::lambda`;
-    // the Newton right-hand side's `d_s` is assembled in the `z` part of `rhs`.)
-    nnz_kkt + nnz_l + 5 * dim + 3 * n + 6 * m + ncones + scaled
+    // (`λ = W z` is formed where it is needed, in the KKT-solve scratch: `cones::lambda`.)
+    nnz_kkt + nnz_l + 5 * dim + 3 * n + 7 * m + ncones + scaled
 }
 
 /// 32-bit integers needed (after setup) by a problem with `nnz_a` entries in `A`, `nnz_p` in
@@ -231,6 +230,7 @@ impl Layout {
             n,             // rx
             m,             // rz
             m,             // w
+            m,             // dsv
             self.ncones,   // eta
             n,             // dsc
             m,             // esc
@@ -281,7 +281,7 @@ impl Layout {
     }
 }
 
-const F_SEGMENTS: usize = 18;
+const F_SEGMENTS: usize = 19;
 
 /// Mutable views of the float workspace.
 struct FWs<'a> {
@@ -315,6 +315,7 @@ struct FWs<'a> {
     rx: &'a mut [f64],
     rz: &'a mut [f64],
     w: &'a mut [f64],
+    dsv: &'a mut [f64],
     eta: &'a mut [f64],
     /// Ruiz column scaling `D` (x = D x̂).
     dsc: &'a mut [f64],
@@ -354,10 +355,11 @@ impl<'a> FWs<'a> {
             rx: take(&mut r, l[11]),
             rz: take(&mut r, l[12]),
             w: take(&mut r, l[13]),
-            eta: take(&mut r, l[14]),
-            dsc: take(&mut r, l[15]),
-            esc: take(&mut r, l[16]),
-            sp: take(&mut r, l[17]),
+            dsv: take(&mut r, l[14]),
+            eta: take(&mut r, l[15]),
+            dsc: take(&mut r, l[16]),
+            esc: take(&mut r, l[17]),
+            sp: take(&mut r, l[18]),
         }
     }
 
@@ -1810,8 +1812,7 @@ impl State<'_, '_> {
         None
     }
 
-    /// Solves the Newton system for right-hand sides `(d_x = rx·η, d_z = rz·η, d_s` (in
-    /// `rhs[n..]`, see [`Self::newton_rhs`]),
+    /// Solves the Newton system for right-hand sides `(d_x = rx·η, d_z = rz·η, d_s = dsv,
     /// d_τ, d_κ)`; writes `dx, dz, ds` and returns `(dτ, dκ)`.
     #[allow(clippy::too_many_arguments)]
     fn newton(
@@ -1833,11 +1834,9 @@ impl State<'_, '_> {
     }
 
     /// The Newton step's KKT right-hand side into `fw.rhs` (and `t1 = λ \ d_s`,
-    /// `t2 = W t1`). `d_s` comes in `rhs[n..]`, where the caller assembled it: every cone's
-    /// `t1` is formed from it before the loop that overwrites `rhs`. `t2` is kept in `ds`
-    /// until [`Self::newton_finish`] turns it into the step's `ds`: nothing reads the
-    /// previous `ds` after the step length and the corrector's right-hand side, so it needs
-    /// no vector of its own.
+    /// `t2 = W t1`). `t2` is kept in `ds` until [`Self::newton_finish`] turns it into the
+    /// step's `ds`: nothing reads the previous `ds` after the step length and the
+    /// corrector's right-hand side, so it needs no vector of its own.
     fn newton_rhs(&self, fw: &mut FWs<'_>, iw: &IWs<'_>, eta_r: f64) {
         let (n, m) = (self.lay.n, self.lay.m);
         // t1 = λ \ d_s ; t2 = W t1 (into ds).
@@ -1845,7 +1844,7 @@ impl State<'_, '_> {
             let e = fw.eta[k];
             let (t1, lam) = FWs::t12(fw.kb, m);
             cones::lambda(&c, fw.s, fw.z, fw.w, e, lam);
-            cones::inv_circ(&c, lam, &fw.rhs[n..], t1);
+            cones::inv_circ(&c, lam, fw.dsv, t1);
             cones::w_mul(&c, fw.w, e, t1, fw.ds, false);
         }
         for i in 0..n {
@@ -2074,11 +2073,10 @@ impl State<'_, '_> {
             let (x1, z1) = fw.xz1.split_at_mut(n);
             self.put_neg_sc(x1);
             self.put_sb(z1);
-            // d_s = λ∘λ, assembled in the `z` part of `rhs` (read by `newton_rhs`).
             for (k, c) in self.cones(iw.cones).enumerate() {
                 let lam = FWs::t1(fw.kb, m);
                 cones::lambda(&c, fw.s, fw.z, fw.w, fw.eta[k], lam);
-                cones::circ(&c, lam, lam, &mut fw.rhs[n..]);
+                cones::circ(&c, lam, lam, fw.dsv);
             }
             self.newton_rhs(fw, iw, 1.0);
             if !self.kkt_solve2(fw, iw, li, self.unsure()) {
@@ -2095,26 +2093,21 @@ impl State<'_, '_> {
             let one_minus = 1.0 - alpha_a;
             let sigma = one_minus * one_minus * one_minus;
             let corr = if iter >= 1 { 1.0 } else { alpha_a };
-            // Combined: d_s = λ∘λ + (W⁻¹Δs_a)∘(WΔz_a)·corr − σμe, assembled in the `z`
-            // part of `rhs` (free since the affine step's `newton_finish`: the affine
-            // solution is in `dxz` and `ds`).
+            // Combined: d_s = λ∘λ + (W⁻¹Δs_a)∘(WΔz_a)·corr − σμe.
             for (k, c) in self.cones(iw.cones).enumerate() {
                 let e = fw.eta[k];
-                let dsv = &mut fw.rhs[n..];
                 let (t1, t2) = FWs::t12(fw.kb, m);
-                // λ∘λ again (the affine right-hand side's, formed the same way).
-                cones::lambda(&c, fw.s, fw.z, fw.w, e, t1);
-                cones::circ(&c, t1, t1, dsv);
                 cones::w_mul(&c, fw.w, e, fw.ds, t1, true);
                 cones::w_mul(&c, fw.w, e, &fw.dxz[n..], t2, false);
-                // t1 ∘ t2 into ds (ds is free now), then assemble.
+                // t1 ∘ t2 into ds (ds is free now), then assemble. `dsv` still holds the
+                // affine step's λ∘λ (nothing since has written it).
                 cones::circ(&c, t1, t2, fw.ds);
                 for i in c.rows() {
-                    dsv[i] += corr * fw.ds[i];
+                    fw.dsv[i] += corr * fw.ds[i];
                 }
-                cones::add_identity(&c, -sigma * mu, dsv);
+                cones::add_identity(&c, -sigma * mu, fw.dsv);
                 if c.kind == Kind::Zero {
-                    dsv[c.rows()].fill(0.0);
+                    fw.dsv[c.rows()].fill(0.0);
                 }
             }
             let d_kappa = tau * kappa + corr * dtau_a * dkappa_a - sigma * mu;
