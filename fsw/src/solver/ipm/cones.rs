@@ -70,15 +70,26 @@ fn soc_residual(u: &[f64]) -> f64 {
 
 /// Updates the NT scaling of one cone from interior `s`, `z`.
 ///
-/// Writes `w` (rows of the cone; for `ℝ₊` `wᵢ = √(sᵢ/zᵢ)`, for SOC the unit vector `w̄`)
-/// and returns `η` (1 for `ℝ₊`). Returns `None` if `s` or `z` is not interior. The scaled
-/// point `λ = W z` is not kept: [`lambda`] forms it where it is needed.
-pub(crate) fn update_scaling(c: &ConeSpan, s: &[f64], z: &[f64], w: &mut [f64]) -> Option<f64> {
+/// Writes `w` (rows of the cone; for `ℝ₊` `wᵢ = √(sᵢ/zᵢ)`, for SOC the unit vector `w̄`),
+/// `λ = W z` and returns `η` (1 for `ℝ₊`). Returns `None` if `s` or `z` is not interior.
+pub(crate) fn update_scaling(
+    c: &ConeSpan,
+    s: &[f64],
+    z: &[f64],
+    w: &mut [f64],
+    lambda: &mut [f64],
+) -> Option<f64> {
     let r = c.rows();
-    let (s, z, w) = (&s[r.clone()], &z[r.clone()], &mut w[r]);
+    let (s, z, w, lambda) = (
+        &s[r.clone()],
+        &z[r.clone()],
+        &mut w[r.clone()],
+        &mut lambda[r],
+    );
     match c.kind {
         Kind::Zero => {
             w.fill(0.0);
+            lambda.fill(0.0);
             Some(1.0)
         }
         Kind::Nonneg => {
@@ -87,6 +98,7 @@ pub(crate) fn update_scaling(c: &ConeSpan, s: &[f64], z: &[f64], w: &mut [f64]) 
                     return None;
                 }
                 w[i] = sqrt(s[i] / z[i]);
+                lambda[i] = sqrt(s[i] * z[i]);
             }
             Some(1.0)
         }
@@ -111,26 +123,10 @@ pub(crate) fn update_scaling(c: &ConeSpan, s: &[f64], z: &[f64], w: &mut [f64]) 
             // Re-normalise so that w₀ = √(1 + ‖w₁‖²) holds to rounding.
             let w1sq = dot(&w[1..], &w[1..]);
             w[0] = sqrt(1.0 + w1sq);
-            Some(sqrt(ss / zs))
+            let eta = sqrt(ss / zs);
+            soc_w_mul(w, eta, z, lambda, false);
+            Some(eta)
         }
-    }
-}
-
-/// The NT-scaled point `λ = W z` of one cone into `out` (rows of the cone), from the scaling
-/// [`update_scaling`] computed for the same `s` and `z` (`w`, `eta`): `√(sᵢzᵢ)` for `ℝ₊`,
-/// `η W̄ z` for SOC, 0 for the zero cone. Formed on demand instead of kept (one vector of
-/// length m less in the workspace), with the operations that used to fill the kept copy.
-pub(crate) fn lambda(c: &ConeSpan, s: &[f64], z: &[f64], w: &[f64], eta: f64, out: &mut [f64]) {
-    let r = c.rows();
-    let (s, z, w, out) = (&s[r.clone()], &z[r.clone()], &w[r.clone()], &mut out[r]);
-    match c.kind {
-        Kind::Zero => out.fill(0.0),
-        Kind::Nonneg => {
-            for i in 0..s.len() {
-                out[i] = sqrt(s[i] * z[i]);
-            }
-        }
-        Kind::Soc => soc_w_mul(w, eta, z, out, false),
     }
 }
 
@@ -395,8 +391,7 @@ mod tests {
         let s = [3.0, 1.0, -0.5, 0.7];
         let z = [2.0, -0.3, 0.9, 0.1];
         let (mut w, mut lam) = ([0.0; 4], [0.0; 4]);
-        let eta = update_scaling(&c, &s, &z, &mut w).unwrap();
-        lambda(&c, &s, &z, &w, eta, &mut lam);
+        let eta = update_scaling(&c, &s, &z, &mut w, &mut lam).unwrap();
         // W⁻¹ s = λ as well.
         let mut l2 = [0.0; 4];
         w_mul(&c, &w, eta, &s, &mut l2, true);

@@ -145,8 +145,7 @@ pub const fn workspace_f64_len(
     // (`t1` lives in the KKT-solve scratch, `tx` and `P ξ` in `dx`, `t2` in `ds` and the
     // checked solve's candidate in `[dx; dz]`: never live at the same time as their hosts.)
     // 5 dim: `dinv`, `rhs`, the 2-dim KKT-solve scratch and `[x1; z1]`.
-    // (`λ = W z` is formed where it is needed, in the KKT-solve scratch: `cones::lambda`.)
-    nnz_kkt + nnz_l + 5 * dim + 3 * n + 7 * m + ncones + scaled
+    nnz_kkt + nnz_l + 5 * dim + 3 * n + 8 * m + ncones + scaled
 }
 
 /// 32-bit integers needed (after setup) by a problem with `nnz_a` entries in `A`, `nnz_p` in
@@ -230,6 +229,7 @@ impl Layout {
             n,             // rx
             m,             // rz
             m,             // w
+            m,             // lam
             m,             // dsv
             self.ncones,   // eta
             n,             // dsc
@@ -281,7 +281,7 @@ impl Layout {
     }
 }
 
-const F_SEGMENTS: usize = 19;
+const F_SEGMENTS: usize = 20;
 
 /// Mutable views of the float workspace.
 struct FWs<'a> {
@@ -297,8 +297,7 @@ struct FWs<'a> {
     /// solution and residual, or the two-column solve's interleaved solutions. (The checked
     /// single solve's candidate lives in `dxz`, which is free during every KKT solve.)
     /// Nothing in it lives from one use to the next, so between KKT solves its
-    /// first m entries are the cone scratch `t1` (see [`FWs::t1`]) and the next m `t2`.
-    /// `λ = W z` is formed per cone in one of the two where it is read (`cones::lambda`).
+    /// first m entries are the cone scratch `t1` (see [`FWs::t1`]).
     kb: &'a mut [f64],
     x: &'a mut [f64],
     s: &'a mut [f64],
@@ -315,6 +314,7 @@ struct FWs<'a> {
     rx: &'a mut [f64],
     rz: &'a mut [f64],
     w: &'a mut [f64],
+    lam: &'a mut [f64],
     dsv: &'a mut [f64],
     eta: &'a mut [f64],
     /// Ruiz column scaling `D` (x = D x̂).
@@ -355,11 +355,12 @@ impl<'a> FWs<'a> {
             rx: take(&mut r, l[11]),
             rz: take(&mut r, l[12]),
             w: take(&mut r, l[13]),
-            dsv: take(&mut r, l[14]),
-            eta: take(&mut r, l[15]),
-            dsc: take(&mut r, l[16]),
-            esc: take(&mut r, l[17]),
-            sp: take(&mut r, l[18]),
+            lam: take(&mut r, l[14]),
+            dsv: take(&mut r, l[15]),
+            eta: take(&mut r, l[16]),
+            dsc: take(&mut r, l[17]),
+            esc: take(&mut r, l[18]),
+            sp: take(&mut r, l[19]),
         }
     }
 
@@ -1841,10 +1842,9 @@ impl State<'_, '_> {
         let (n, m) = (self.lay.n, self.lay.m);
         // t1 = λ \ d_s ; t2 = W t1 (into ds).
         for (k, c) in self.cones(iw.cones).enumerate() {
+            let t1 = FWs::t1(fw.kb, m);
+            cones::inv_circ(&c, fw.lam, fw.dsv, t1);
             let e = fw.eta[k];
-            let (t1, lam) = FWs::t12(fw.kb, m);
-            cones::lambda(&c, fw.s, fw.z, fw.w, e, lam);
-            cones::inv_circ(&c, lam, fw.dsv, t1);
             cones::w_mul(&c, fw.w, e, t1, fw.ds, false);
         }
         for i in 0..n {
@@ -2044,7 +2044,7 @@ impl State<'_, '_> {
             // Scaling.
             let mut ok = true;
             for (k, c) in self.cones(iw.cones).enumerate() {
-                match cones::update_scaling(&c, fw.s, fw.z, fw.w) {
+                match cones::update_scaling(&c, fw.s, fw.z, fw.w, fw.lam) {
                     Some(e) => fw.eta[k] = e,
                     None => ok = false,
                 }
@@ -2073,10 +2073,8 @@ impl State<'_, '_> {
             let (x1, z1) = fw.xz1.split_at_mut(n);
             self.put_neg_sc(x1);
             self.put_sb(z1);
-            for (k, c) in self.cones(iw.cones).enumerate() {
-                let lam = FWs::t1(fw.kb, m);
-                cones::lambda(&c, fw.s, fw.z, fw.w, fw.eta[k], lam);
-                cones::circ(&c, lam, lam, fw.dsv);
+            for c in self.cones(iw.cones) {
+                cones::circ(&c, fw.lam, fw.lam, fw.dsv);
             }
             self.newton_rhs(fw, iw, 1.0);
             if !self.kkt_solve2(fw, iw, li, self.unsure()) {
