@@ -108,7 +108,7 @@ pub struct Paired<'a> {
     /// Every SOCP, in call order.
     pub solves: Vec<PairedSolve>,
     /// The embedded setup of the first problem (ordering, symbolic factorisation), ms.
-    pub setup_ms: Vec<f64>,
+    pub setup_ms: Option<f64>,
     /// Variables and rows of the last problem.
     pub size: (usize, usize),
 }
@@ -139,8 +139,8 @@ impl ConicSolver for Paired<'_> {
         // still checks that, inside its timed part, as in flight).
         let t0 = Instant::now();
         self.embedded.setup(problem)?;
-        if self.setup_ms.is_empty() {
-            self.setup_ms.push(t0.elapsed().as_secs_f64() * 1e3);
+        if self.setup_ms.is_none() {
+            self.setup_ms = Some(t0.elapsed().as_secs_f64() * 1e3);
         }
         self.size = (problem.n(), problem.m());
         let (cla_ms, cla) = {
@@ -211,7 +211,7 @@ fn compare(nodes: usize, converged: bool, paired: Paired<'_>) -> SolverCompariso
     let count = sv.len().max(1) as f64;
     let emb: f64 = sv.iter().map(|p| p.embedded_ms).sum();
     let cla: f64 = sv.iter().map(|p| p.clarabel_ms).sum();
-    let setup: f64 = paired.setup_ms.iter().sum();
+    let setup = paired.setup_ms.unwrap_or(0.0);
     let ratios = sv.iter().map(|p| p.clarabel_ms / p.embedded_ms);
     SolverComparison {
         nodes,
@@ -276,7 +276,7 @@ pub fn measure() -> anyhow::Result<BudgetReport> {
                         embedded: solver.as_mut(),
                         settings: solver_settings,
                         solves: Vec::new(),
-                        setup_ms: Vec::new(),
+                        setup_ms: None,
                         size: (0, 0),
                     };
                     let report = planner.plan(&state, &mut paired, &mut out);
