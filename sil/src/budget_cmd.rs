@@ -13,7 +13,10 @@
 //! the embedded solver (its answer is the one the planner uses, so the sequence is the
 //! flight's) and the Clarabel adapter. Each SOCP is timed on both, in one run, on the same
 //! problem; the report gives the times per SOCP and per call and their ratios, beside the
-//! issue's target of 3×. The ratios are host wall-clock figures and are not gated either.
+//! issue's target of 3×. Clarabel is timed twice: through the adapter (a fresh setup per
+//! SOCP, what the `clarabel` backend costs) and as a parametric solver (one setup per call,
+//! then a data update per SOCP: Clarabel at its best on a sequence of problems with one
+//! pattern). The ratios are host wall-clock figures and are not gated either.
 
 use std::collections::BTreeMap;
 use std::mem::size_of;
@@ -22,7 +25,8 @@ use std::path::PathBuf;
 use fsw::FlightSoftware;
 use fsw::guidance::scvx::Scvx;
 use fsw::solver::{
-    ClarabelSolver, ConicProblem, ConicSolver, ProblemError, SolveInfo, SolveStatus, SolverSettings,
+    ClarabelParametric, ClarabelSolver, ConicProblem, ConicSolver, ProblemError, SolveInfo,
+    SolveStatus, SolverSettings,
 };
 use fsw::traj::{Trajectory, TrajectoryPlanner};
 use serde::{Deserialize, Serialize};
@@ -88,12 +92,21 @@ pub struct PairedSolve {
     pub embedded_iterations: u32,
     /// Clarabel interior-point iterations.
     pub clarabel_iterations: u32,
+    /// Clarabel as a parametric solver: data update and solve, its one setup per call
+    /// excluded (see [`SolverComparison::clarabel_parametric_setup_ms`]), ms.
+    pub clarabel_parametric_ms: f64,
+    /// Parametric Clarabel's iterations (its equilibration is the call's first problem's).
+    pub clarabel_parametric_iterations: u32,
+    /// Parametric Clarabel's status.
+    pub clarabel_parametric_status: SolveStatus,
     /// Embedded status.
     pub embedded_status: SolveStatus,
     /// Clarabel status.
     pub clarabel_status: SolveStatus,
     /// `|f_e − f_c| / max(1, |f_c|)` of the two objectives (0 unless both are usable).
     pub rel_objective_diff: f64,
+    /// The same against parametric Clarabel's objective.
+    pub parametric_rel_objective_diff: f64,
 }
 
 /// A [`ConicSolver`] that solves every problem with the embedded solver (whose answer it
@@ -105,6 +118,10 @@ pub struct Paired<'a> {
     pub embedded: &'a mut EmbeddedSolver,
     /// Settings of the Clarabel adapter (the embedded solver's).
     pub settings: SolverSettings,
+    /// Clarabel kept across the call's problems (one setup, then data updates).
+    pub parametric: ClarabelParametric,
+    /// Parametric Clarabel's setup of the first problem, ms.
+    pub parametric_setup_ms: Option<f64>,
     /// Every SOCP, in call order.
     pub solves: Vec<PairedSolve>,
     /// The embedded setup of the first problem (ordering, symbolic factorisation), ms.
@@ -148,23 +165,42 @@ impl ConicSolver for Paired<'_> {
             let mut c = ClarabelSolver::new(self.settings);
             fastest(TIMING_REPS, || c.solve(problem, &mut xc, &mut sc, &mut zc))
         };
+        let t0 = Instant::now();
+        if self.parametric.setup(problem)? {
+            let ms = t0.elapsed().as_secs_f64() * 1e3;
+            self.parametric_setup_ms = Some(self.parametric_setup_ms.unwrap_or(0.0) + ms);
+        }
+        let (par_ms, par) = {
+            let (mut xc, mut sc, mut zc) = (x.to_vec(), s.to_vec(), z.to_vec());
+            let par = &mut self.parametric;
+            fastest(TIMING_REPS, || {
+                par.solve(problem, &mut xc, &mut sc, &mut zc)
+            })
+        };
+        let par = par?;
         let emb = &mut *self.embedded;
         let (emb_ms, info) = fastest(TIMING_REPS, || emb.solve(problem, x, s, z));
         let info = info?;
         let cla = cla?;
-        let usable = info.status.is_usable() && cla.status.is_usable();
+        let rel = |other: &SolveInfo| {
+            if info.status.is_usable() && other.status.is_usable() {
+                (info.objective - other.objective).abs() / other.objective.abs().max(1.0)
+            } else {
+                0.0
+            }
+        };
         self.solves.push(PairedSolve {
             embedded_ms: emb_ms,
             clarabel_ms: cla_ms,
             embedded_iterations: info.iterations,
             clarabel_iterations: cla.iterations,
+            clarabel_parametric_ms: par_ms,
+            clarabel_parametric_iterations: par.iterations,
+            clarabel_parametric_status: par.status,
             embedded_status: info.status,
             clarabel_status: cla.status,
-            rel_objective_diff: if usable {
-                (info.objective - cla.objective).abs() / cla.objective.abs().max(1.0)
-            } else {
-                0.0
-            },
+            rel_objective_diff: rel(&cla),
+            parametric_rel_objective_diff: rel(&par),
         });
         Ok(info)
     }
@@ -199,6 +235,18 @@ pub struct SolverComparison {
     pub ratio_call: f64,
     /// The target for the ratios.
     pub target_ratio: f64,
+    /// Parametric Clarabel's setups in the call (one, as the pattern is fixed), ms.
+    pub clarabel_parametric_setup_ms: f64,
+    /// Mean per SOCP, parametric Clarabel (data update and solve), ms.
+    pub clarabel_parametric_socp_ms: f64,
+    /// The call's SOCPs, parametric Clarabel (its setup included), ms.
+    pub clarabel_parametric_call_ms: f64,
+    /// Smallest per-SOCP ratio parametric Clarabel / embedded.
+    pub ratio_parametric_socp_min: f64,
+    /// Largest per-SOCP ratio parametric Clarabel / embedded.
+    pub ratio_parametric_socp_max: f64,
+    /// Per-call ratio parametric Clarabel / embedded (both setups included).
+    pub ratio_parametric_call: f64,
     /// Largest relative objective difference over the SOCPs both solved.
     pub max_rel_objective_diff: f64,
     /// Every SOCP of the call.
@@ -212,7 +260,10 @@ fn compare(nodes: usize, converged: bool, paired: Paired<'_>) -> SolverCompariso
     let emb: f64 = sv.iter().map(|p| p.embedded_ms).sum();
     let cla: f64 = sv.iter().map(|p| p.clarabel_ms).sum();
     let setup = paired.setup_ms.unwrap_or(0.0);
+    let par: f64 = sv.iter().map(|p| p.clarabel_parametric_ms).sum();
+    let par_setup = paired.parametric_setup_ms.unwrap_or(0.0);
     let ratios = sv.iter().map(|p| p.clarabel_ms / p.embedded_ms);
+    let par_ratios = sv.iter().map(|p| p.clarabel_parametric_ms / p.embedded_ms);
     SolverComparison {
         nodes,
         n: size.0,
@@ -226,6 +277,12 @@ fn compare(nodes: usize, converged: bool, paired: Paired<'_>) -> SolverCompariso
         embedded_call_ms: emb + setup,
         clarabel_call_ms: cla,
         ratio_call: cla / (emb + setup),
+        clarabel_parametric_setup_ms: par_setup,
+        clarabel_parametric_socp_ms: par / count,
+        clarabel_parametric_call_ms: par + par_setup,
+        ratio_parametric_socp_min: par_ratios.clone().fold(f64::INFINITY, f64::min),
+        ratio_parametric_socp_max: par_ratios.fold(0.0, f64::max),
+        ratio_parametric_call: (par + par_setup) / (emb + setup),
         target_ratio: TARGET_SPEEDUP,
         max_rel_objective_diff: sv.iter().map(|p| p.rel_objective_diff).fold(0.0, f64::max),
         solves: paired.solves,
@@ -275,6 +332,8 @@ pub fn measure() -> anyhow::Result<BudgetReport> {
                     let mut paired = Paired {
                         embedded: solver.as_mut(),
                         settings: solver_settings,
+                        parametric: ClarabelParametric::new(solver_settings),
+                        parametric_setup_ms: None,
                         solves: Vec::new(),
                         setup_ms: None,
                         size: (0, 0),
@@ -375,6 +434,14 @@ pub fn run(opts: &BudgetOptions) -> anyhow::Result<bool> {
             c.clarabel_call_ms,
             c.ratio_call,
             c.max_rel_objective_diff
+        );
+        eprintln!(
+            "     parametric Clarabel (one setup per call): {:>6.2} ms/SOCP  {:>4.2}-{:<4.2}x  {:>8.1} ms/call  {:>5.2}x",
+            c.clarabel_parametric_socp_ms,
+            c.ratio_parametric_socp_min,
+            c.ratio_parametric_socp_max,
+            c.clarabel_parametric_call_ms,
+            c.ratio_parametric_call,
         );
     }
     for e in &report.exceeded {

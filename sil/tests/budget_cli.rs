@@ -60,9 +60,9 @@ fn committed_budgets_hold_and_a_tight_limit_fails() {
         assert_eq!(c["target_ratio"].as_f64().unwrap(), 3.0);
         let solves = c["solves"].as_array().unwrap();
         assert!(solves.len() >= 2, "K = {k}: {} SOCPs", solves.len());
-        let (mut emb, mut cla) = (0.0, 0.0);
+        let (mut emb, mut cla, mut par) = (0.0, 0.0, 0.0);
         for (i, s) in solves.iter().enumerate() {
-            for side in ["embedded", "clarabel"] {
+            for side in ["embedded", "clarabel", "clarabel_parametric"] {
                 assert_eq!(s[format!("{side}_status")], "Solved", "K = {k}, SOCP {i}");
                 let it = s[format!("{side}_iterations")].as_u64().unwrap();
                 assert!(
@@ -72,8 +72,14 @@ fn committed_budgets_hold_and_a_tight_limit_fails() {
             }
             let d = s["rel_objective_diff"].as_f64().unwrap();
             assert!(d <= 1e-6, "K = {k}, SOCP {i}: objectives differ by {d:e}");
+            let d = s["parametric_rel_objective_diff"].as_f64().unwrap();
+            assert!(
+                d <= 1e-6,
+                "K = {k}, SOCP {i}: parametric objective differs by {d:e}"
+            );
             emb += s["embedded_ms"].as_f64().unwrap();
             cla += s["clarabel_ms"].as_f64().unwrap();
+            par += s["clarabel_parametric_ms"].as_f64().unwrap();
         }
         // The call figures are the sums of the SOCPs' (plus the one embedded setup).
         let setup = c["embedded_setup_ms"].as_f64().unwrap();
@@ -86,6 +92,17 @@ fn committed_budgets_hold_and_a_tight_limit_fails() {
         let (lo, hi) = (
             c["ratio_socp_min"].as_f64().unwrap(),
             c["ratio_socp_max"].as_f64().unwrap(),
+        );
+        assert!(lo > 0.0 && lo <= hi && hi.is_finite());
+        // Parametric Clarabel: one setup for the call (its pattern is fixed), then updates.
+        let par_setup = c["clarabel_parametric_setup_ms"].as_f64().unwrap();
+        let call_p = c["clarabel_parametric_call_ms"].as_f64().unwrap();
+        assert!(par_setup > 0.0 && (call_p - par - par_setup).abs() <= 1e-9 * call_p);
+        let ratio = c["ratio_parametric_call"].as_f64().unwrap();
+        assert!((ratio - call_p / call_e).abs() <= 1e-12 * ratio);
+        let (lo, hi) = (
+            c["ratio_parametric_socp_min"].as_f64().unwrap(),
+            c["ratio_parametric_socp_max"].as_f64().unwrap(),
         );
         assert!(lo > 0.0 && lo <= hi && hi.is_finite());
     }

@@ -106,6 +106,117 @@ impl ConicSolver for ClarabelSolver {
     }
 }
 
+/// Clarabel used as a parametric solver: the first problem of a sparsity pattern is set up
+/// (`DefaultSolver::new`: equilibration, ordering, symbolic factorisation); every later
+/// problem with the same pattern (`A`, `P`, cones) only overwrites the data
+/// (`update_data`) before solving, as Clarabel's documentation recommends for a sequence of
+/// problems such as the SOCPs of one guidance call. The equilibration is then the first
+/// problem's, so results may differ from [`ClarabelSolver`]'s in the last digits.
+///
+/// Harness and measurement use only (the `sil budget` solver comparison); the test oracle
+/// stays [`ClarabelSolver`].
+#[derive(Default)]
+pub struct ClarabelParametric {
+    /// Tolerances and limits.
+    pub settings: SolverSettings,
+    solver: Option<cs::DefaultSolver<f64>>,
+    pattern: Pattern,
+}
+
+/// What must match for Clarabel to take a data update: sizes, the patterns of `A` and `P`,
+/// the cones.
+#[derive(Default, PartialEq)]
+struct Pattern {
+    n: usize,
+    m: usize,
+    a_colptr: Vec<usize>,
+    a_rowval: Vec<usize>,
+    p: Option<(Vec<usize>, Vec<usize>)>,
+    cones: Vec<Cone>,
+}
+
+impl Pattern {
+    fn of(problem: &ConicProblem<'_>) -> Self {
+        Self {
+            n: problem.n(),
+            m: problem.m(),
+            a_colptr: problem.a.colptr.to_vec(),
+            a_rowval: problem.a.rowval.to_vec(),
+            p: problem
+                .p
+                .as_ref()
+                .map(|p| (p.colptr.to_vec(), p.rowval.to_vec())),
+            cones: problem.cones.to_vec(),
+        }
+    }
+}
+
+impl ClarabelParametric {
+    /// A backend with the given settings.
+    pub fn new(settings: SolverSettings) -> Self {
+        Self {
+            settings,
+            ..Self::default()
+        }
+    }
+
+    /// Makes the solver ready for `problem`: a data update when its pattern is the last
+    /// problem's, else a new setup. Returns `true` when it set up.
+    pub fn setup(&mut self, problem: &ConicProblem<'_>) -> Result<bool, ProblemError> {
+        problem.validate()?;
+        let pattern = Pattern::of(problem);
+        if let Some(solver) = self.solver.as_mut().filter(|_| pattern == self.pattern) {
+            let q = problem.c.to_vec();
+            let b = problem.b.to_vec();
+            let a = problem.a.nzval.to_vec();
+            // An empty vector leaves `P` as it is (none, or the pattern's only entries).
+            let p = problem.p.as_ref().map_or(Vec::new(), |p| p.nzval.to_vec());
+            solver
+                .update_data(&p, &q, &a, &b)
+                .map_err(|_| ProblemError::Backend)?;
+            return Ok(false);
+        }
+        let n = problem.n();
+        let p = match &problem.p {
+            Some(p) => to_csc(p),
+            None => ca::CscMatrix::zeros((n, n)),
+        };
+        let settings = clarabel_settings(&self.settings)?;
+        let cones = clarabel_cones(problem.cones);
+        let solver = cs::DefaultSolver::new(
+            &p,
+            problem.c,
+            &to_csc(&problem.a),
+            problem.b,
+            &cones,
+            settings,
+        )
+        .map_err(|_| ProblemError::Backend)?;
+        self.solver = Some(solver);
+        self.pattern = pattern;
+        Ok(true)
+    }
+}
+
+impl ConicSolver for ClarabelParametric {
+    fn solve(
+        &mut self,
+        problem: &ConicProblem<'_>,
+        x: &mut [f64],
+        s: &mut [f64],
+        z: &mut [f64],
+    ) -> Result<SolveInfo, ProblemError> {
+        self.setup(problem)?;
+        let (m, n) = (problem.m(), problem.n());
+        if x.len() != n || s.len() != m || z.len() != m {
+            return Err(ProblemError::OutputLength);
+        }
+        let solver = self.solver.as_mut().ok_or(ProblemError::Backend)?;
+        solver.solve();
+        Ok(clarabel_solution(&solver.solution, x, s, z))
+    }
+}
+
 /// Copies a Clarabel solution into `x`, `s`, `z` (lengths already checked) and reports it.
 pub fn clarabel_solution(
     sol: &cs::DefaultSolution<f64>,
@@ -164,5 +275,64 @@ mod tests {
             "{x:?}"
         );
         assert!((info.objective + core::f64::consts::SQRT_2).abs() < 1e-7);
+    }
+
+    /// min x + y  s.t.  ‖(αx, αy)‖ ≤ r: optimum x = y = −r/(α√2), objective −r√2/α. A new
+    /// `(α, r)` with the same pattern is a data update; a new cone list is a new setup.
+    #[test]
+    fn parametric_updates_data_and_sets_up_again_on_a_new_pattern() {
+        let colptr = [0usize, 1, 2];
+        let rowval = [1usize, 2];
+        let c = [1.0, 1.0];
+        let mut solver = ClarabelParametric::default();
+        for (alpha, r, fresh) in [(1.0, 1.0, true), (0.5, 2.0, false), (4.0, 3.0, false)] {
+            let nzval = [alpha, alpha];
+            let b = [r, 0.0, 0.0];
+            let problem = ConicProblem {
+                p: None,
+                c: &c,
+                a: CscMatrix {
+                    m: 3,
+                    n: 2,
+                    colptr: &colptr,
+                    rowval: &rowval,
+                    nzval: &nzval,
+                },
+                b: &b,
+                cones: &[Cone::SecondOrder(3)],
+            };
+            assert_eq!(solver.setup(&problem).unwrap(), fresh, "α = {alpha}");
+            let (mut x, mut s, mut z) = ([0.0; 2], [0.0; 3], [0.0; 3]);
+            let info = solver.solve(&problem, &mut x, &mut s, &mut z).unwrap();
+            assert_eq!(info.status, SolveStatus::Solved);
+            let expect = -r * core::f64::consts::SQRT_2 / alpha;
+            assert!(
+                (info.objective - expect).abs() < 1e-7 * expect.abs(),
+                "α = {alpha}"
+            );
+            assert!((x[0] - expect / 2.0).abs() < 1e-7 * expect.abs(), "{x:?}");
+        }
+        // The same rows as one zero cone and two orthant rows: another pattern, a new setup.
+        // x ≥ −1, y ≥ −2 (rows 1 and 2: −x + s₁ = 1, −y + s₂ = 2; row 0 reads 0 = 0).
+        let nzval = [-1.0, -1.0];
+        let b = [0.0, 1.0, 2.0];
+        let problem = ConicProblem {
+            p: None,
+            c: &c,
+            a: CscMatrix {
+                m: 3,
+                n: 2,
+                colptr: &colptr,
+                rowval: &rowval,
+                nzval: &nzval,
+            },
+            b: &b,
+            cones: &[Cone::Zero(1), Cone::Nonnegative(2)],
+        };
+        assert!(solver.setup(&problem).unwrap());
+        let (mut x, mut s, mut z) = ([0.0; 2], [0.0; 3], [0.0; 3]);
+        let info = solver.solve(&problem, &mut x, &mut s, &mut z).unwrap();
+        assert_eq!(info.status, SolveStatus::Solved);
+        assert!((info.objective + 3.0).abs() < 1e-7, "{}", info.objective);
     }
 }

@@ -27,7 +27,9 @@ pub use problem::{Cone, ConicProblem, CscMatrix, Matrix, ProblemError};
 #[cfg(feature = "clarabel")]
 mod clarabel_backend;
 #[cfg(feature = "clarabel")]
-pub use clarabel_backend::{ClarabelSolver, clarabel_cones, clarabel_settings, clarabel_solution};
+pub use clarabel_backend::{
+    ClarabelParametric, ClarabelSolver, clarabel_cones, clarabel_settings, clarabel_solution,
+};
 
 /// Outcome of one conic solve.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
