@@ -9,8 +9,11 @@
 //! - [`atmosphere`]: `tools atmosphere`, US76 at one altitude.
 //! - [`gains`]: `tools gains`, the gain-scheduled pitch/yaw PID design with margins.
 //! - [`socp`]: `tools socp`, CBF conic problems solved by the embedded solver and Clarabel.
+//! - [`target_profile`]: `tools target-profile`, the instructions a flight target executes
+//!   per function and per guidance call, from QEMU's execution log (`xtarget/profile.sh`).
 
 pub mod aero;
 pub mod atmosphere;
 pub mod gains;
 pub mod socp;
+pub mod target_profile;

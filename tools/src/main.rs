@@ -25,6 +25,9 @@ enum Cli {
     /// Design the gain-scheduled pitch/yaw PID controllers (pole placement per slot) and
     /// report stability margins.
     Gains(tools::gains::GainsArgs),
+    /// Count the instructions a flight target executed, per function and per guidance
+    /// call, from a QEMU `-d in_asm,exec,nochain` log (see xtarget/profile.sh).
+    TargetProfile(tools::target_profile::TargetProfileArgs),
 }
 
 fn main() -> ExitCode {
@@ -35,6 +38,7 @@ fn main() -> ExitCode {
         Cli::Atmosphere(a) => tools::atmosphere::run(&a),
         Cli::Socp(a) => tools::socp::run(&a),
         Cli::Gains(a) => tools::gains::run(&a),
+        Cli::TargetProfile(a) => tools::target_profile::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
