@@ -9,7 +9,7 @@
 #    every translation block once and every execution of one. The log goes through a named
 #    pipe into `tools target-profile`, which counts the instructions per function, per part
 #    of the flight software and per guidance call, and stops after `--calls N` guidance
-#    calls (default 1, the first and cold one: about 4 minutes; 0 for the whole flight,
+#    calls (default 1, the first and cold one: about 6 minutes; 0 for the whole flight,
 #    about an hour).
 # The replay still checks every downlink byte while it runs; when the counter stops early,
 # QEMU is stopped too. Instructions are not cycles (docs/xtarget.md, "Instruction profile").

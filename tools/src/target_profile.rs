@@ -443,7 +443,7 @@ pub fn run(args: &TargetProfileArgs) -> anyhow::Result<()> {
         "guidance calls (time scale: one instruction per cycle at {} MHz)",
         args.clock_mhz
     );
-    println!("  call  SOCPs  M instr  solver M  setup M  M instr/SOCP  ms at 1 IPC");
+    println!("  call  SOCPs  M instr  solver M  setup M  solver M/SOCP  ms at 1 IPC");
     for (k, cl) in report.calls.iter().enumerate() {
         let per = if cl.socps > 0 {
             format!(
