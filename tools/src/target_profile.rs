@@ -447,11 +447,11 @@ pub fn run(args: &TargetProfileArgs) -> anyhow::Result<()> {
     for (k, cl) in report.calls.iter().enumerate() {
         let per = if cl.socps > 0 {
             format!(
-                "{:>12.1}",
+                "{:>13.1}",
                 cl.solver_instructions as f64 / cl.socps as f64 / 1e6
             )
         } else {
-            format!("{:>12}", "-")
+            format!("{:>13}", "-")
         };
         println!(
             "  {:>4}  {:>5}  {:>7.1}  {:>8.1}  {:>7.1}  {per}  {:>11.1}",
