@@ -79,6 +79,37 @@ fn map_status(status: cs::SolverStatus) -> SolveStatus {
     }
 }
 
+/// A new Clarabel solver for `problem` (validated by the caller).
+fn clarabel_new(
+    problem: &ConicProblem<'_>,
+    settings: &SolverSettings,
+) -> Result<cs::DefaultSolver<f64>, ProblemError> {
+    let n = problem.n();
+    let p = match &problem.p {
+        Some(p) => to_csc(p),
+        None => ca::CscMatrix::zeros((n, n)),
+    };
+    let a = to_csc(&problem.a);
+    let cones = clarabel_cones(problem.cones);
+    let settings = clarabel_settings(settings)?;
+    cs::DefaultSolver::new(&p, problem.c, &a, problem.b, &cones, settings)
+        .map_err(|_| ProblemError::Backend)
+}
+
+/// Refuses output slices whose lengths are not the problem's.
+fn check_outputs(
+    problem: &ConicProblem<'_>,
+    x: &[f64],
+    s: &[f64],
+    z: &[f64],
+) -> Result<(), ProblemError> {
+    let (m, n) = (problem.m(), problem.n());
+    if x.len() != n || s.len() != m || z.len() != m {
+        return Err(ProblemError::OutputLength);
+    }
+    Ok(())
+}
+
 impl ConicSolver for ClarabelSolver {
     fn solve(
         &mut self,
@@ -88,19 +119,8 @@ impl ConicSolver for ClarabelSolver {
         z: &mut [f64],
     ) -> Result<SolveInfo, ProblemError> {
         problem.validate()?;
-        let (m, n) = (problem.m(), problem.n());
-        if x.len() != n || s.len() != m || z.len() != m {
-            return Err(ProblemError::OutputLength);
-        }
-        let p = match &problem.p {
-            Some(p) => to_csc(p),
-            None => ca::CscMatrix::zeros((n, n)),
-        };
-        let a = to_csc(&problem.a);
-        let cones = clarabel_cones(problem.cones);
-        let settings = clarabel_settings(&self.settings)?;
-        let mut solver = cs::DefaultSolver::new(&p, problem.c, &a, problem.b, &cones, settings)
-            .map_err(|_| ProblemError::Backend)?;
+        check_outputs(problem, x, s, z)?;
+        let mut solver = clarabel_new(problem, &self.settings)?;
         solver.solve();
         Ok(clarabel_solution(&solver.solution, x, s, z))
     }
@@ -176,23 +196,7 @@ impl ClarabelParametric {
                 .map_err(|_| ProblemError::Backend)?;
             return Ok(false);
         }
-        let n = problem.n();
-        let p = match &problem.p {
-            Some(p) => to_csc(p),
-            None => ca::CscMatrix::zeros((n, n)),
-        };
-        let settings = clarabel_settings(&self.settings)?;
-        let cones = clarabel_cones(problem.cones);
-        let solver = cs::DefaultSolver::new(
-            &p,
-            problem.c,
-            &to_csc(&problem.a),
-            problem.b,
-            &cones,
-            settings,
-        )
-        .map_err(|_| ProblemError::Backend)?;
-        self.solver = Some(solver);
+        self.solver = Some(clarabel_new(problem, &self.settings)?);
         self.pattern = pattern;
         Ok(true)
     }
@@ -207,10 +211,7 @@ impl ConicSolver for ClarabelParametric {
         z: &mut [f64],
     ) -> Result<SolveInfo, ProblemError> {
         self.setup(problem)?;
-        let (m, n) = (problem.m(), problem.n());
-        if x.len() != n || s.len() != m || z.len() != m {
-            return Err(ProblemError::OutputLength);
-        }
+        check_outputs(problem, x, s, z)?;
         let solver = self.solver.as_mut().ok_or(ProblemError::Backend)?;
         solver.solve();
         Ok(clarabel_solution(&solver.solution, x, s, z))
@@ -281,26 +282,26 @@ mod tests {
     /// `(α, r)` with the same pattern is a data update; a new cone list is a new setup.
     #[test]
     fn parametric_updates_data_and_sets_up_again_on_a_new_pattern() {
-        let colptr = [0usize, 1, 2];
-        let rowval = [1usize, 2];
-        let c = [1.0, 1.0];
-        let mut solver = ClarabelParametric::default();
-        for (alpha, r, fresh) in [(1.0, 1.0, true), (0.5, 2.0, false), (4.0, 3.0, false)] {
-            let nzval = [alpha, alpha];
-            let b = [r, 0.0, 0.0];
-            let problem = ConicProblem {
+        // min x + y with rows 1 and 2 holding a·x and a·y (row 0 has no entry).
+        fn problem<'a>(a: &'a [f64; 2], b: &'a [f64; 3], cones: &'a [Cone]) -> ConicProblem<'a> {
+            ConicProblem {
                 p: None,
-                c: &c,
+                c: &[1.0, 1.0],
                 a: CscMatrix {
                     m: 3,
                     n: 2,
-                    colptr: &colptr,
-                    rowval: &rowval,
-                    nzval: &nzval,
+                    colptr: &[0, 1, 2],
+                    rowval: &[1, 2],
+                    nzval: a,
                 },
-                b: &b,
-                cones: &[Cone::SecondOrder(3)],
-            };
+                b,
+                cones,
+            }
+        }
+        let mut solver = ClarabelParametric::default();
+        for (alpha, r, fresh) in [(1.0, 1.0, true), (0.5, 2.0, false), (4.0, 3.0, false)] {
+            let (nzval, b) = ([alpha, alpha], [r, 0.0, 0.0]);
+            let problem = problem(&nzval, &b, &[Cone::SecondOrder(3)]);
             assert_eq!(solver.setup(&problem).unwrap(), fresh, "α = {alpha}");
             let (mut x, mut s, mut z) = ([0.0; 2], [0.0; 3], [0.0; 3]);
             let info = solver.solve(&problem, &mut x, &mut s, &mut z).unwrap();
@@ -314,21 +315,8 @@ mod tests {
         }
         // The same rows as one zero cone and two orthant rows: another pattern, a new setup.
         // x ≥ −1, y ≥ −2 (rows 1 and 2: −x + s₁ = 1, −y + s₂ = 2; row 0 reads 0 = 0).
-        let nzval = [-1.0, -1.0];
-        let b = [0.0, 1.0, 2.0];
-        let problem = ConicProblem {
-            p: None,
-            c: &c,
-            a: CscMatrix {
-                m: 3,
-                n: 2,
-                colptr: &colptr,
-                rowval: &rowval,
-                nzval: &nzval,
-            },
-            b: &b,
-            cones: &[Cone::Zero(1), Cone::Nonnegative(2)],
-        };
+        let (nzval, b) = ([-1.0, -1.0], [0.0, 1.0, 2.0]);
+        let problem = problem(&nzval, &b, &[Cone::Zero(1), Cone::Nonnegative(2)]);
         assert!(solver.setup(&problem).unwrap());
         let (mut x, mut s, mut z) = ([0.0; 2], [0.0; 3], [0.0; 3]);
         let info = solver.solve(&problem, &mut x, &mut s, &mut z).unwrap();
