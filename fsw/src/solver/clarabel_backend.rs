@@ -145,7 +145,7 @@ pub struct ClarabelParametric {
 
 /// What must match for Clarabel to take a data update: sizes, the patterns of `A` and `P`,
 /// the cones.
-#[derive(Default, PartialEq)]
+#[derive(Default)]
 struct Pattern {
     n: usize,
     m: usize,
@@ -169,6 +169,18 @@ impl Pattern {
             cones: problem.cones.to_vec(),
         }
     }
+
+    /// Whether `problem` has this pattern (compared in place, nothing copied).
+    fn matches(&self, problem: &ConicProblem<'_>) -> bool {
+        let p = problem.p.as_ref().map(|p| (p.colptr, p.rowval));
+        let kept = self.p.as_ref().map(|(c, r)| (c.as_slice(), r.as_slice()));
+        self.n == problem.n()
+            && self.m == problem.m()
+            && self.a_colptr == problem.a.colptr
+            && self.a_rowval == problem.a.rowval
+            && p == kept
+            && self.cones == problem.cones
+    }
 }
 
 impl ClarabelParametric {
@@ -184,8 +196,8 @@ impl ClarabelParametric {
     /// problem's, else a new setup. Returns `true` when it set up.
     pub fn setup(&mut self, problem: &ConicProblem<'_>) -> Result<bool, ProblemError> {
         problem.validate()?;
-        let pattern = Pattern::of(problem);
-        if let Some(solver) = self.solver.as_mut().filter(|_| pattern == self.pattern) {
+        let same = self.pattern.matches(problem);
+        if let Some(solver) = self.solver.as_mut().filter(|_| same) {
             let q = problem.c.to_vec();
             let b = problem.b.to_vec();
             let a = problem.a.nzval.to_vec();
@@ -197,7 +209,7 @@ impl ClarabelParametric {
             return Ok(false);
         }
         self.solver = Some(clarabel_new(problem, &self.settings)?);
-        self.pattern = pattern;
+        self.pattern = Pattern::of(problem);
         Ok(true)
     }
 }
