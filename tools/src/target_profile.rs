@@ -416,8 +416,11 @@ pub fn run(args: &TargetProfileArgs) -> anyhow::Result<()> {
     };
     if report.instructions == 0 {
         anyhow::bail!(
-            "{}: no executed instructions (was QEMU run with -d in_asm,exec,nochain?)",
-            args.log.display()
+            "{}: no executed instructions ({} block executions without a translation): QEMU \
+             must run with -d in_asm,exec,nochain and list each block's instructions as \
+             `0x… :` lines (a QEMU built without its disassembler prints `OBJD-T` lines)",
+            args.log.display(),
+            report.untranslated_executions
         );
     }
     if args.json {
