@@ -87,24 +87,20 @@ fn committed_budgets_hold_and_a_tight_limit_fails() {
         let call_c = c["clarabel_call_ms"].as_f64().unwrap();
         assert!(setup > 0.0 && (call_e - emb - setup).abs() <= 1e-9 * call_e);
         assert!((call_c - cla).abs() <= 1e-9 * call_c);
-        let ratio = c["ratio_call"].as_f64().unwrap();
-        assert!((ratio - call_c / call_e).abs() <= 1e-12 * ratio);
-        let (lo, hi) = (
-            c["ratio_socp_min"].as_f64().unwrap(),
-            c["ratio_socp_max"].as_f64().unwrap(),
-        );
-        assert!(lo > 0.0 && lo <= hi && hi.is_finite());
+        // A per-call ratio is the quotient of its call figures; its per-SOCP range is ordered.
+        let ratios = |key: &str, call: f64| {
+            let ratio = c[format!("ratio_{key}call")].as_f64().unwrap();
+            assert!((ratio - call / call_e).abs() <= 1e-12 * ratio, "{key}");
+            let lo = c[format!("ratio_{key}socp_min")].as_f64().unwrap();
+            let hi = c[format!("ratio_{key}socp_max")].as_f64().unwrap();
+            assert!(lo > 0.0 && lo <= hi && hi.is_finite(), "{key}: {lo}..{hi}");
+        };
+        ratios("", call_c);
         // Parametric Clarabel: one setup for the call (its pattern is fixed), then updates.
         let par_setup = c["clarabel_parametric_setup_ms"].as_f64().unwrap();
         let call_p = c["clarabel_parametric_call_ms"].as_f64().unwrap();
         assert!(par_setup > 0.0 && (call_p - par - par_setup).abs() <= 1e-9 * call_p);
-        let ratio = c["ratio_parametric_call"].as_f64().unwrap();
-        assert!((ratio - call_p / call_e).abs() <= 1e-12 * ratio);
-        let (lo, hi) = (
-            c["ratio_parametric_socp_min"].as_f64().unwrap(),
-            c["ratio_parametric_socp_max"].as_f64().unwrap(),
-        );
-        assert!(lo > 0.0 && lo <= hi && hi.is_finite());
+        ratios("parametric_", call_p);
     }
 
     let tight = budget_with("[memory_bytes]\ntrajectory_table = 100\n");
