@@ -404,6 +404,17 @@ fn human_summary_mentions_the_key_figures() {
     ] {
         assert!(s.contains(needle), "`{needle}` not in:\n{s}");
     }
+    assert!(!s.contains("faults raised"), "no fault was raised:\n{s}");
+}
+
+#[test]
+fn human_summary_names_the_faults_raised() {
+    let mut rec = synthetic_record(10);
+    rec.summary.faults_raised = vec![7, 2, 99];
+    let s = human_summary(&rec.summary);
+    let needle =
+        "faults raised: ActuatorSaturation (code 7), SensorStale (code 2), unknown (code 99)";
+    assert!(s.contains(needle), "`{needle}` not in:\n{s}");
 }
 
 #[test]

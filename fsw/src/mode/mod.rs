@@ -178,6 +178,13 @@ pub const FAULTS: [Fault; 11] = [
     Fault::SensorLost,
 ];
 
+impl Fault {
+    /// The fault whose `Event::Fault::code` is `code`, or `None` for a code no fault has.
+    pub fn from_code(code: u16) -> Option<Fault> {
+        FAULTS.iter().copied().find(|&f| f as u16 == code)
+    }
+}
+
 /// The active faults, one bit each.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct FaultSet(pub u32);
@@ -238,6 +245,17 @@ pub fn propellant_exhausted(mass_kg: f64, dry_mass_kg: f64) -> bool {
 mod tests {
     use super::*;
     use FlightMode as M;
+
+    #[test]
+    fn every_fault_code_maps_back_to_its_fault_and_no_other_code_does() {
+        for (i, &f) in FAULTS.iter().enumerate() {
+            assert_eq!(f as usize, i, "FAULTS is in code order");
+            assert_eq!(Fault::from_code(f as u16), Some(f));
+        }
+        for code in [FAULTS.len() as u16, 31, 32, u16::MAX] {
+            assert_eq!(Fault::from_code(code), None, "code {code}");
+        }
+    }
 
     fn events() -> [ModeEvent; 15] {
         [

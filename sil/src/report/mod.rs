@@ -337,7 +337,14 @@ pub fn human_summary(s: &FlightSummary) -> String {
         s.bus.dropped
     );
     if !s.faults_raised.is_empty() {
-        let codes: Vec<String> = s.faults_raised.iter().map(u16::to_string).collect();
+        let codes: Vec<String> = s
+            .faults_raised
+            .iter()
+            .map(|&c| match fsw::mode::Fault::from_code(c) {
+                Some(f) => format!("{f:?} (code {c})"),
+                None => format!("unknown (code {c})"),
+            })
+            .collect();
         let _ = writeln!(t, "  faults raised: {}", codes.join(", "));
     }
     let _ = writeln!(
