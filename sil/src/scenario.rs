@@ -518,12 +518,8 @@ impl Scenario {
                 apply_override(&mut doc, o)?;
             }
             let mode_given = aero_mode_given(&doc);
-            let mut sc = Scenario::deserialize(doc).map_err(|e| ScenarioError {
-                source: format!("{source} with --set"),
-                key: None,
-                line: None,
-                message: e.message().to_string(),
-            })?;
+            let mut sc = Scenario::deserialize(doc.clone())
+                .map_err(|e| override_error(text, source, overrides, e))?;
             if !mode_given {
                 sc.plant.aero.mode = plant::AeroMode::Database;
             }
@@ -754,6 +750,45 @@ fn scenario_key(field: &str) -> &str {
 }
 
 /// Applies one `key=value` override to a parsed document.
+/// The error of a scenario whose `--set` overrides did not deserialize, naming the first
+/// override after which the document no longer deserializes (its key and the item), or
+/// the scenario text's own line when the text alone does not.
+fn override_error(
+    text: &str,
+    source: &str,
+    overrides: &[String],
+    merged: toml::de::Error,
+) -> ScenarioError {
+    if let Err(e) = toml::from_str::<Scenario>(text) {
+        return ScenarioError {
+            source: source.to_string(),
+            key: None,
+            line: e.span().map(|s| line_at(text, s.start)),
+            message: e.message().to_string(),
+        };
+    }
+    let mut doc: toml::Table = toml::from_str(text).unwrap_or_default();
+    for item in overrides {
+        if apply_override(&mut doc, item).is_err() {
+            break;
+        }
+        if let Err(e) = Scenario::deserialize(doc.clone()) {
+            return ScenarioError {
+                source: format!("{source} with --set {item}"),
+                key: item.split_once('=').map(|(k, _)| k.trim().to_string()),
+                line: None,
+                message: e.message().to_string(),
+            };
+        }
+    }
+    ScenarioError {
+        source: format!("{source} with --set"),
+        key: None,
+        line: None,
+        message: merged.message().to_string(),
+    }
+}
+
 fn apply_override(doc: &mut toml::Table, item: &str) -> Result<(), ScenarioError> {
     let bad = |message: String| ScenarioError {
         source: "--set".into(),
@@ -936,5 +971,24 @@ mod tests {
         assert_eq!(s.guidance.c_aero, "adapted");
         assert!(Scenario::parse("", "f.toml", &["initial.mas_kg=1".into()]).is_err());
         assert!(Scenario::parse("", "f.toml", &["novalue".into()]).is_err());
+    }
+
+    #[test]
+    fn a_bad_override_is_named_among_good_ones() {
+        let good = "initial.mass_kg=11500".to_string();
+        for (bad, message) in [
+            ("guidance.nodes=abc", "invalid type"),
+            ("initial.mas_kg=1", "unknown field `mas_kg`"),
+        ] {
+            let e = Scenario::parse("", "f.toml", &[good.clone(), bad.into(), good.clone()])
+                .unwrap_err();
+            let key = bad.split_once('=').unwrap().0;
+            assert_eq!(e.key.as_deref(), Some(key), "{e}");
+            assert_eq!(e.source, format!("f.toml with --set {bad}"), "{e}");
+            assert!(e.message.contains(message), "{e}");
+        }
+        // An error in the text itself keeps its line, overrides or not.
+        let e = Scenario::parse("\n[sim]\nseed = \"x\"\n", "f.toml", &[good]).unwrap_err();
+        assert_eq!((e.source.as_str(), e.line), ("f.toml", Some(3)), "{e}");
     }
 }
