@@ -67,8 +67,125 @@ pub struct BudgetReport {
     pub cycle_slips: [u32; 4],
     /// Embedded solver against the Clarabel adapter on one cold guidance call per node count.
     pub solver_comparison: Vec<SolverComparison>,
+    /// The embedded solver's workspace for the nominal guidance problem at every node count
+    /// the planner accepts (`MIN_NODES..=MAX_NODES`), from its setup alone.
+    pub solver_workspace_by_nodes: Vec<NodeWorkspace>,
     /// Memory items over their limit (with `--check`).
     pub exceeded: Vec<String>,
+}
+
+/// The embedded solver's workspace at one node count.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct NodeWorkspace {
+    /// Node count K.
+    pub nodes: usize,
+    /// Variables of the guidance SOCP.
+    pub n: usize,
+    /// Constraint rows.
+    pub m: usize,
+    /// Entries of the factor `L`.
+    pub nnz_l: usize,
+    /// Workspace bytes (`requirement().bytes()`).
+    pub bytes: usize,
+}
+
+/// Memory sizes the human report gives the largest node count within.
+const MEMORY_MARKS_KIB: [usize; 4] = [128, 256, 512, 1024];
+
+/// A backend that only sets the embedded solver up (validation, KKT pattern, ordering,
+/// symbolic factorisation) and reports every SOCP unsolved (`MaxIterations` after no
+/// iteration), so the planner gives the call up after its failure limit: the workspace a
+/// node count needs, without its solves.
+struct SetupOnly<'a> {
+    solver: &'a mut EmbeddedSolver,
+    /// Sizes of the first problem: `(n, m)`, or its setup error.
+    first: Option<Result<(usize, usize), ProblemError>>,
+}
+
+impl ConicSolver for SetupOnly<'_> {
+    fn solve(
+        &mut self,
+        problem: &ConicProblem<'_>,
+        _x: &mut [f64],
+        _s: &mut [f64],
+        _z: &mut [f64],
+    ) -> Result<SolveInfo, ProblemError> {
+        let setup = self
+            .solver
+            .setup(problem)
+            .map(|()| (problem.n(), problem.m()));
+        let refused = setup.clone().err();
+        self.first.get_or_insert(setup);
+        match refused {
+            Some(e) => Err(e),
+            None => Ok(SolveInfo {
+                status: SolveStatus::MaxIterations,
+                iterations: 0,
+                objective: f64::NAN,
+                primal_residual: f64::NAN,
+                dual_residual: f64::NAN,
+            }),
+        }
+    }
+}
+
+/// [`NodeWorkspace`] for every node count the planner accepts, on the built-in scenario.
+fn workspace_by_nodes() -> anyhow::Result<Vec<NodeWorkspace>> {
+    use fsw::guidance::settings::MIN_NODES;
+    let mut cases = Vec::new();
+    for nodes in MIN_NODES..=fsw::traj::MAX_NODES {
+        let sc = load_scenario(None, &[format!("guidance.nodes={nodes}")])?;
+        cases.push((nodes, from_scenario(&sc)?.guidance, sc.initial_state()));
+    }
+    let rows = std::thread::scope(|scope| {
+        std::thread::Builder::new()
+            .stack_size(256 << 20)
+            .spawn_scoped(scope, move || {
+                let mut solver = Box::new(EmbeddedSolver::new());
+                let mut out = Trajectory::new();
+                let mut rows = Vec::new();
+                for (nodes, settings, state) in cases {
+                    let mut planner = Box::new(Scvx::new(settings));
+                    let mut backend = SetupOnly {
+                        solver: solver.as_mut(),
+                        first: None,
+                    };
+                    let _ = planner.plan(&state, &mut backend, &mut out);
+                    let row = match backend.first {
+                        Some(Ok((n, m))) => {
+                            let req = solver.requirement();
+                            Ok(NodeWorkspace {
+                                nodes,
+                                n,
+                                m,
+                                nnz_l: req.nnz_l,
+                                bytes: req.bytes(),
+                            })
+                        }
+                        Some(Err(e)) => Err(format!("K = {nodes}: setup refused: {e}")),
+                        None => Err(format!("K = {nodes}: the planner posed no SOCP")),
+                    };
+                    rows.push(row);
+                }
+                rows
+            })
+            .map(|h| h.join().unwrap_or_default())
+    })?;
+    if rows.is_empty() {
+        anyhow::bail!("the workspace sweep over node counts did not run");
+    }
+    rows.into_iter()
+        .map(|r| r.map_err(anyhow::Error::msg))
+        .collect()
+}
+
+/// The largest node count K such that the workspace of every node count up to K (of
+/// `rows`, in ascending order) fits `kib` KiB; `None` if the smallest does not.
+pub fn largest_nodes_within(rows: &[NodeWorkspace], kib: usize) -> Option<usize> {
+    rows.iter()
+        .take_while(|r| r.bytes <= kib * 1024)
+        .map(|r| r.nodes)
+        .last()
 }
 
 /// The issue 9 speed target: the embedded solver at least this many times faster.
@@ -372,6 +489,7 @@ pub fn measure() -> anyhow::Result<BudgetReport> {
         timing_ms: timing,
         cycle_slips: core::array::from_fn(|k| t.rate_groups[k].slips),
         solver_comparison: comparisons,
+        solver_workspace_by_nodes: workspace_by_nodes()?,
         exceeded: Vec::new(),
     })
 }
@@ -444,6 +562,24 @@ pub fn run(opts: &BudgetOptions) -> anyhow::Result<bool> {
             c.ratio_parametric_call,
         );
     }
+    let by_nodes = &report.solver_workspace_by_nodes;
+    let marks: Vec<String> = MEMORY_MARKS_KIB
+        .iter()
+        .map(|&kib| match largest_nodes_within(by_nodes, kib) {
+            Some(k) => format!("{kib} KiB: K <= {k}"),
+            None => format!("{kib} KiB: none"),
+        })
+        .collect();
+    eprintln!(
+        "solver workspace by node count (nominal guidance SOCP): {}",
+        marks.join(", ")
+    );
+    let sample: Vec<String> = by_nodes
+        .iter()
+        .filter(|r| r.nodes % 10 == 0 || r.nodes == by_nodes.last().map_or(0, |l| l.nodes))
+        .map(|r| format!("K {} {:.0} KiB", r.nodes, r.bytes as f64 / 1024.0))
+        .collect();
+    eprintln!("  {}", sample.join(", "));
     for e in &report.exceeded {
         eprintln!("BUDGET EXCEEDED: {e}");
     }
@@ -451,4 +587,29 @@ pub fn run(opts: &BudgetOptions) -> anyhow::Result<bool> {
         println!("{}", serde_json::to_string(&report)?);
     }
     Ok(report.exceeded.is_empty())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(nodes: usize, kib: usize) -> NodeWorkspace {
+        NodeWorkspace {
+            nodes,
+            n: 0,
+            m: 0,
+            nnz_l: 0,
+            bytes: kib * 1024,
+        }
+    }
+
+    #[test]
+    fn largest_node_count_within_a_size_needs_every_smaller_one_to_fit() {
+        let rows = [row(5, 70), row(6, 100), row(7, 256), row(8, 257), row(9, 250)];
+        assert_eq!(largest_nodes_within(&rows, 256), Some(7), "the limit is inclusive");
+        assert_eq!(largest_nodes_within(&rows, 99), Some(5));
+        assert_eq!(largest_nodes_within(&rows, 69), None);
+        // K = 9 fits 256 KiB, but K = 8 does not: the answer stays 7.
+        assert_eq!(largest_nodes_within(&rows, 300), Some(9));
+    }
 }

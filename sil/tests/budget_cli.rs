@@ -45,6 +45,44 @@ fn committed_budgets_hold_and_a_tight_limit_fails() {
         smaller = needed;
     }
 
+    // The workspace at every node count the planner accepts, from setups alone: one row per
+    // K in order, the planner's sizes, growing with K, and at K = 30, 50 and 64 exactly the
+    // need of the full guidance calls above (the workspace depends on the pattern only).
+    let rows = report["solver_workspace_by_nodes"].as_array().unwrap();
+    let ks: Vec<u64> = rows.iter().map(|r| r["nodes"].as_u64().unwrap()).collect();
+    assert_eq!(ks, (5..=64).collect::<Vec<u64>>());
+    let mut before = 0;
+    for r in rows {
+        let k = r["nodes"].as_u64().unwrap();
+        let bytes = r["bytes"].as_u64().unwrap();
+        assert_eq!(
+            r["n"].as_u64().unwrap(),
+            10 * k + 14 * (k - 1) + 1,
+            "K = {k}"
+        );
+        // Every optional constraint is on in the nominal scenario (`guidance::socp::rows`).
+        let zero = 7 + 7 * (k - 1) + 8;
+        let nonneg = 2 * k + 14 * (k - 1) + 4;
+        let soc =
+            4 * k + 4 * k + 3 * (k - 1) + 4 * (k - 1) + 4 * (k - 1) + 11 * k + 4 * k + 3 * (k - 1);
+        assert_eq!(r["m"].as_u64().unwrap(), zero + nonneg + soc, "K = {k}");
+        assert!(r["nnz_l"].as_u64().unwrap() > 0, "K = {k}");
+        assert!(bytes > before && bytes < capacity, "K = {k}: {bytes} B");
+        before = bytes;
+        if let Some(key) = match k {
+            30 => Some("solver_workspace_needed_k30"),
+            50 => Some("solver_workspace_needed_k50"),
+            64 => Some("solver_workspace_needed_k64"),
+            _ => None,
+        } {
+            assert_eq!(
+                bytes,
+                report["memory_bytes"][key].as_u64().unwrap(),
+                "{key}"
+            );
+        }
+    }
+
     // The solver comparison: one cold guidance call per node count, every SOCP solved by
     // both backends on the same problem. The times are reported, never asserted; what is
     // asserted is that the comparison is of equal answers on the flight's problems.
