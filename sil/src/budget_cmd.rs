@@ -114,7 +114,7 @@ impl ConicSolver for SetupOnly<'_> {
             .solver
             .setup(problem)
             .map(|()| (problem.n(), problem.m()));
-        let refused = setup.clone().err();
+        let refused = setup.err();
         self.first.get_or_insert(setup);
         match refused {
             Some(e) => Err(e),
