@@ -605,8 +605,18 @@ mod tests {
 
     #[test]
     fn largest_node_count_within_a_size_needs_every_smaller_one_to_fit() {
-        let rows = [row(5, 70), row(6, 100), row(7, 256), row(8, 257), row(9, 250)];
-        assert_eq!(largest_nodes_within(&rows, 256), Some(7), "the limit is inclusive");
+        let rows = [
+            row(5, 70),
+            row(6, 100),
+            row(7, 256),
+            row(8, 257),
+            row(9, 250),
+        ];
+        assert_eq!(
+            largest_nodes_within(&rows, 256),
+            Some(7),
+            "the limit is inclusive"
+        );
         assert_eq!(largest_nodes_within(&rows, 99), Some(5));
         assert_eq!(largest_nodes_within(&rows, 69), None);
         // K = 9 fits 256 KiB, but K = 8 does not: the answer stays 7.

@@ -14,6 +14,7 @@ use fsw::traj::{PlannerState, Trajectory, TrajectoryPlanner};
 use serde_json::{Value, json};
 
 use crate::flight::TimedSolver;
+use crate::fly_cmd::{EmbeddedSolver, SolverChoice};
 use crate::scenario::Scenario;
 
 /// Options of `sil guide`.
@@ -31,6 +32,9 @@ pub struct GuideOptions {
     pub bench: bool,
     /// Repetitions per benchmark case.
     pub bench_runs: usize,
+    /// Conic solver of the single solve (`None`: the scenario's `guidance.solver`, itself
+    /// the embedded flight solver by default). `--bench` times every backend.
+    pub solver: Option<SolverChoice>,
 }
 
 /// Structure of a problem: `A` colptr and rowval, `P` colptr and rowval, cones.
@@ -205,13 +209,20 @@ struct Solve {
     converged: bool,
 }
 
-fn solve_once(scenario: &Scenario, settings: GuidanceSettings) -> Result<Solve> {
+fn solve_once(
+    scenario: &Scenario,
+    settings: GuidanceSettings,
+    choice: SolverChoice,
+) -> Result<Solve> {
     let state = scenario.initial_state();
     let name = scenario.name.clone();
     with_big_stack(move || {
         let mut planner = Box::new(Scvx::new(settings));
-        let (mut solver, solve_times) =
-            TimedSolver::new(ClarabelSolver::new(SolverSettings::default()));
+        let backend = match choice {
+            SolverChoice::Embedded => Backend::Embedded(Box::new(EmbeddedSolver::new())),
+            SolverChoice::Clarabel => Backend::new(false),
+        };
+        let (mut solver, solve_times) = TimedSolver::new(backend);
         let mut traj = Trajectory::new();
         let t0 = Instant::now();
         let rep = planner.plan(&state, &mut solver, &mut traj);
@@ -261,6 +272,7 @@ fn solve_once(scenario: &Scenario, settings: GuidanceSettings) -> Result<Solve> 
             .collect();
         let summary = json!({
             "scenario": name,
+            "solver": choice.name(),
             "converged": rep.converged,
             "status": format!("{:?}", stats.status),
             "status_code": rep.status_code,
@@ -305,13 +317,14 @@ fn human(summary: &Value) -> String {
     let t = &summary["timing"];
     let r = &summary["reintegration"];
     format!(
-        "guidance solve `{}`: {} ({}), {} SCvx iterations ({} rejected), {} IPM iterations\n\
+        "guidance solve `{}` ({} solver): {} ({}), {} SCvx iterations ({} rejected), {} IPM iterations\n\
          tf {:.3} s, final mass {:.1} kg, max virtual control {:.2e}, max defect {:.2e}\n\
          violations: thrust max {:.3} N, thrust min {:.3} N, pointing {:.2e} deg, glide slope {:.2e} m, \
          thrust rate {:.2e} deg/s, dry mass {:.2e} kg, terminal {:.2e} m / {:.2e} m/s\n\
          re-integration (RK4, 200 steps/interval): miss {} m, speed error {} m/s\n\
          timing: {:.1} ms total, {} SOCPs, {:.2} ms mean, {:.2} ms max per SOCP",
         g("scenario").as_str().unwrap_or(""),
+        g("solver").as_str().unwrap_or("?"),
         if g("converged").as_bool().unwrap_or(false) {
             "converged"
         } else {
@@ -362,7 +375,8 @@ pub fn run(opts: &GuideOptions) -> Result<()> {
     let settings = scenario
         .guidance_settings()
         .map_err(|(k, m)| anyhow::anyhow!("`{k}`: {m}"))?;
-    let solve = solve_once(&scenario, settings)?;
+    let choice = opts.solver.unwrap_or(scenario.guidance.solver);
+    let solve = solve_once(&scenario, settings, choice)?;
     std::fs::create_dir_all(&opts.out)
         .with_context(|| format!("cannot create {}", opts.out.display()))?;
     let csv = opts.out.join("trajectory.csv");
@@ -414,12 +428,16 @@ fn median(v: &mut [f64]) -> f64 {
 fn bench(scenario: &Scenario, opts: &GuideOptions) -> Result<()> {
     let mut all = Vec::new();
     let mut text = String::new();
-    for reuse in [false, true] {
-        let (rows, t) = bench_backend(scenario, opts, reuse)?;
-        let name = if reuse {
-            "clarabel, setup reused across SCvx iterations"
-        } else {
-            "clarabel, fresh solver per SOCP"
+    for kind in [
+        BackendKind::Embedded,
+        BackendKind::ClarabelFresh,
+        BackendKind::ClarabelReusing,
+    ] {
+        let (rows, t) = bench_backend(scenario, opts, kind)?;
+        let name = match kind {
+            BackendKind::Embedded => "embedded (the flight solver), setup kept across calls",
+            BackendKind::ClarabelFresh => "clarabel, fresh solver per SOCP",
+            BackendKind::ClarabelReusing => "clarabel, setup reused across SCvx iterations",
         };
         let _ = writeln!(text, "{name}:\n{t}");
         all.push(json!({ "backend": name, "cases": rows }));
@@ -438,7 +456,7 @@ fn bench(scenario: &Scenario, opts: &GuideOptions) -> Result<()> {
 fn bench_backend(
     scenario: &Scenario,
     opts: &GuideOptions,
-    reuse: bool,
+    kind: BackendKind,
 ) -> Result<(Vec<Value>, String)> {
     if cfg!(debug_assertions) {
         eprintln!(
@@ -467,7 +485,12 @@ fn bench_backend(
             };
             for _ in 0..runs {
                 let mut planner = Box::new(Scvx::new(settings));
-                let (mut solver, solve_times) = TimedSolver::new(Backend::new(reuse));
+                let backend = match kind {
+                    BackendKind::Embedded => Backend::Embedded(Box::new(EmbeddedSolver::new())),
+                    BackendKind::ClarabelFresh => Backend::new(false),
+                    BackendKind::ClarabelReusing => Backend::new(true),
+                };
+                let (mut solver, solve_times) = TimedSolver::new(backend);
                 let mut traj = Trajectory::new();
                 let c0 = thread_cpu_ns();
                 let t0 = Instant::now();
@@ -529,8 +552,17 @@ fn bench_backend(
     Ok((rows, text))
 }
 
-/// Either Clarabel backend, chosen at run time.
+/// The backends `--bench` times.
+#[derive(Clone, Copy)]
+enum BackendKind {
+    Embedded,
+    ClarabelFresh,
+    ClarabelReusing,
+}
+
+/// A backend chosen at run time: the embedded flight solver or either Clarabel form.
 enum Backend {
+    Embedded(Box<EmbeddedSolver>),
     Fresh(ClarabelSolver),
     Reusing(Box<ReusingClarabel>),
 }
@@ -554,6 +586,7 @@ impl ConicSolver for Backend {
         z: &mut [f64],
     ) -> Result<SolveInfo, ProblemError> {
         match self {
+            Backend::Embedded(b) => b.solve(problem, x, s, z),
             Backend::Fresh(b) => b.solve(problem, x, s, z),
             Backend::Reusing(b) => b.solve(problem, x, s, z),
         }

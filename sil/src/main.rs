@@ -81,12 +81,17 @@ enum Command {
         /// Output directory for `trajectory.csv` and `guide.json`.
         #[arg(long, default_value = "out/guide")]
         out: PathBuf,
-        /// Time cold and warm guidance calls at K = 20, 30, 50 (use a release build).
+        /// Time cold and warm guidance calls at K = 20, 30, 50 with every backend (use a
+        /// release build).
         #[arg(long)]
         bench: bool,
         /// Repetitions per benchmark case.
         #[arg(long, default_value_t = 5)]
         runs: usize,
+        /// Conic solver of the solve [default: the scenario's `guidance.solver`, itself
+        /// `embedded` by default]. `--bench` times every backend.
+        #[arg(long, value_enum)]
+        solver: Option<sil::fly_cmd::SolverChoice>,
     },
     /// Bus utilities.
     #[command(subcommand)]
@@ -160,6 +165,7 @@ fn main() -> ExitCode {
             out,
             bench,
             runs,
+            solver,
         } => sil::guide::run(&sil::guide::GuideOptions {
             scenario,
             overrides: set,
@@ -167,6 +173,7 @@ fn main() -> ExitCode {
             out,
             bench,
             bench_runs: runs,
+            solver,
         }),
         Command::Bus(BusCommand::Decode { file, json }) => {
             sil::busdecode::run(&file, json, &mut std::io::stdout().lock()).map(|_| ())

@@ -14,6 +14,7 @@ fn guide_writes_trajectory_and_summary() {
         out: dir.clone(),
         bench: false,
         bench_runs: 1,
+        solver: None,
     };
     run(&opts).unwrap();
     let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
@@ -29,6 +30,8 @@ fn guide_writes_trajectory_and_summary() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("guide.json")).unwrap()).unwrap();
     assert_eq!(summary["converged"], true);
     assert_eq!(summary["nodes"], 20);
+    // The flight solver unless the scenario or `--solver` says otherwise.
+    assert_eq!(summary["solver"], "embedded");
     assert!(summary["reintegration"]["miss_m"].as_f64().unwrap() < 1.0);
     for key in [
         "tf_s",
@@ -48,6 +51,49 @@ fn guide_writes_trajectory_and_summary() {
     let err = run(&bad).unwrap_err().to_string();
     assert!(err.contains("guidance.nodes"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `--solver clarabel` plans the same trajectory as the default embedded solver: the
+/// same SCvx iterations, and a time of flight and final mass within what the solvers'
+/// 1e-6 relative objective agreement allows (measured: 1.3e-6 s and 1.0e-4 kg).
+#[test]
+fn both_solvers_plan_the_same_trajectory() {
+    let mut plans = Vec::new();
+    for solver in [None, Some(sil::fly_cmd::SolverChoice::Clarabel)] {
+        let dir = std::env::temp_dir().join(format!(
+            "sil-guide-solver-{}-{}",
+            solver.map_or("default", |s| s.name()),
+            std::process::id()
+        ));
+        let opts = GuideOptions {
+            scenario: None,
+            overrides: vec!["guidance.nodes=20".into()],
+            json: false,
+            out: dir.clone(),
+            bench: false,
+            bench_runs: 1,
+            solver,
+        };
+        run(&opts).unwrap();
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("guide.json")).unwrap())
+                .unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+        plans.push(s);
+    }
+    let (e, c) = (&plans[0], &plans[1]);
+    assert_eq!(
+        (e["solver"].as_str(), c["solver"].as_str()),
+        (Some("embedded"), Some("clarabel"))
+    );
+    assert_eq!(e["iterations"], c["iterations"]);
+    let d = |k: &str| (e[k].as_f64().unwrap() - c[k].as_f64().unwrap()).abs();
+    assert!(d("tf_s") < 1e-4, "tf differs by {} s", d("tf_s"));
+    assert!(
+        d("final_mass_kg") < 1e-2,
+        "final mass differs by {} kg",
+        d("final_mass_kg")
+    );
 }
 
 /// Clarabel's parametric-update path (the research notes' pitfall: presolve and dropped
@@ -110,6 +156,7 @@ fn hopeless_crosswind_ends_infeasible_before_the_iteration_limit() {
         out: dir.clone(),
         bench: false,
         bench_runs: 1,
+        solver: None,
     };
     let err = run(&opts).unwrap_err().to_string();
     assert!(err.contains("Infeasible"), "{err}");
