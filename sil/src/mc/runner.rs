@@ -26,35 +26,42 @@ use crate::fly_cmd::{EmbeddedSolver, SolverChoice};
 /// How a campaign flies one setup.
 pub type FlyFn = dyn Fn(&FlightSetup) -> anyhow::Result<FlightRecord> + Send + Sync;
 
-/// The flight software's SCvx planner with the Clarabel solver (the real thing). The planner
-/// is a large fixed-size structure, so it is built on a thread with a large stack: the
-/// function may be called from any thread.
+/// The flight software's SCvx planner on the built-in scenario's settings with the
+/// embedded flight solver (the default backend, as in `sil fly`), each run's forecast from
+/// its own wind. The planner is a large fixed-size structure, so it is built on a thread
+/// with a large stack: the function may be called from any thread.
 pub fn fly_scvx() -> Arc<FlyFn> {
     let settings = crate::scenario::Scenario::builtin()
         .guidance_settings()
         .unwrap_or_else(|_| GuidanceSettings::paper_default());
-    fly_scvx_forecasting(settings)
+    fly_scvx_forecasting(settings, SolverChoice::default())
 }
 
 /// How a campaign on `base` flies: the base's planner settings and solver, and with
 /// [`super::base::Base::wind_forecast`] each run's own mean wind profile (with the run's
 /// forecast error) as the forecast.
 pub fn fly_scvx_base(base: &super::base::Base) -> Arc<FlyFn> {
-    let (settings, forecast, solver) = (base.guidance, base.wind_forecast, base.solver);
-    Arc::new(move |setup: &FlightSetup| {
-        let mut s = settings;
-        if forecast {
-            s.wind = run_forecast(setup)?;
+    if base.wind_forecast {
+        fly_scvx_forecasting(base.guidance, base.solver)
+    } else {
+        fly_scvx_with(base.guidance, base.solver)
+    }
+}
+
+/// One flight of `setup` with the planner's `settings` and the `solver` backend.
+fn fly_planned(
+    setup: &FlightSetup,
+    settings: GuidanceSettings,
+    solver: SolverChoice,
+) -> anyhow::Result<FlightRecord> {
+    match solver {
+        SolverChoice::Clarabel => crate::flight::fly_built(setup, move || {
+            (Scvx::new(settings), ClarabelSolver::default())
+        }),
+        SolverChoice::Embedded => {
+            crate::flight::fly_built(setup, move || (Scvx::new(settings), EmbeddedSolver::new()))
         }
-        match solver {
-            SolverChoice::Clarabel => {
-                crate::flight::fly_built(setup, move || (Scvx::new(s), ClarabelSolver::default()))
-            }
-            SolverChoice::Embedded => {
-                crate::flight::fly_built(setup, move || (Scvx::new(s), EmbeddedSolver::new()))
-            }
-        }
-    })
+    }
 }
 
 /// The onboard forecast of one run: its mean wind profile with its forecast error
@@ -68,21 +75,17 @@ pub fn run_forecast(setup: &FlightSetup) -> anyhow::Result<fsw::guidance::settin
 }
 
 /// [`fly_scvx_with`] with each run's forecast from its own wind ([`run_forecast`]).
-pub fn fly_scvx_forecasting(settings: GuidanceSettings) -> Arc<FlyFn> {
+pub fn fly_scvx_forecasting(settings: GuidanceSettings, solver: SolverChoice) -> Arc<FlyFn> {
     Arc::new(move |setup: &FlightSetup| {
         let mut s = settings;
         s.wind = run_forecast(setup)?;
-        crate::flight::fly_built(setup, move || (Scvx::new(s), ClarabelSolver::default()))
+        fly_planned(setup, s, solver)
     })
 }
 
-/// [`fly_scvx`] with the planner's build-time settings given (a fixed forecast).
-pub fn fly_scvx_with(settings: GuidanceSettings) -> Arc<FlyFn> {
-    Arc::new(move |setup: &FlightSetup| {
-        crate::flight::fly_built(setup, move || {
-            (Scvx::new(settings), ClarabelSolver::default())
-        })
-    })
+/// The planner's build-time settings given (a fixed forecast) and the `solver` backend.
+pub fn fly_scvx_with(settings: GuidanceSettings, solver: SolverChoice) -> Arc<FlyFn> {
+    Arc::new(move |setup: &FlightSetup| fly_planned(setup, settings, solver))
 }
 
 /// Spacing of the recorded trajectory points, s.
