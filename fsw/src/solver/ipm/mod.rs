@@ -115,6 +115,9 @@ const REDUCED_TOL_GAP: f64 = 5e-5;
 const REDUCED_TOL_FEAS: f64 = 1e-4;
 const REDUCED_TOL_INFEAS_ABS: f64 = 5e-12;
 const REDUCED_TOL_INFEAS_REL: f64 = 5e-5;
+/// Clarabel's `reduced_tol_ktratio`: with the reduced tolerances, κ/τ above
+/// `1/REDUCED_TOL_KTRATIO · 1000` enables the infeasibility tests.
+const REDUCED_TOL_KTRATIO: f64 = 1e-4;
 
 /// The largest `n + m` the solver takes: the row indices of `L`, the ordering and its
 /// inverse are stored as `u16` (a guidance SOCP at K = 50 has n + m = 4171). Larger
@@ -1802,7 +1805,12 @@ impl State<'_, '_> {
                 SolveStatus::Solved
             });
         }
-        if i.ktratio > 1000.0 / TOL_KTRATIO {
+        let tol_ktratio = if almost {
+            REDUCED_TOL_KTRATIO
+        } else {
+            TOL_KTRATIO
+        };
+        if i.ktratio > 1000.0 / tol_ktratio {
             if i.dot_bz < -infeas_abs && i.res_primal_inf < -infeas_rel * i.dot_bz {
                 return Some(SolveStatus::PrimalInfeasible);
             }
