@@ -47,11 +47,12 @@ impl SolverChoice {
 /// K = 50 needs 77 082, K = 30 45 982 (the scalar factor takes the KKT values in place in
 /// `L`, and the checked solve's candidate lives in `[dx; dz]`: issue 9 part 12).
 pub const EMBEDDED_F: usize = 108_800;
-/// Workspace of the embedded solver in SIL: 32-bit integers. K = 64 guidance needs 51 076
+/// Workspace of the embedded solver in SIL: 32-bit integers. K = 64 guidance needs 71 654
 /// (the ordering and its inverse as `u16`, the value maps, the cone table and the factor's
-/// structure; the KKT pattern and the setup's other scratch live in the float buffer); this
-/// is that plus 10 %. K = 50 needs 39 813, K = 30 23 723.
-pub const EMBEDDED_I: usize = 56_200;
+/// structure, `L`'s rows and columns since issue 9 part 17; the KKT pattern and the setup's
+/// other scratch live in the float buffer); this is that plus 10 %. K = 50 needs 55 848,
+/// K = 30 33 268.
+pub const EMBEDDED_I: usize = 78_800;
 /// The embedded solver as the flight software holds it in SIL.
 pub type EmbeddedSolver = IpmSolver<EMBEDDED_F, EMBEDDED_I>;
 

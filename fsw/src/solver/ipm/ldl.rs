@@ -1,16 +1,21 @@
 //! Sparse LDLᵀ of a quasi-definite matrix (upper triangle, CSC, already permuted).
 //!
-//! `L` is stored **by rows** (unit lower triangular, row `k` holds the columns `j < k` of its
-//! nonzeros in ascending order). [`row_pattern`] runs once at setup: it walks the elimination
-//! tree to find each row's pattern, so the numeric work needs no tree, no marks and no
-//! stacks. [`factor`] is the up-looking (row-by-row) factorisation in dot-product form: row
-//! `k` of `L` is `L[k, c] d_c = K[c, k] − Σ_j L[k, j] d_j L[c, j]` over the pattern of row
-//! `c`, which is a subset of the pattern of row `k`, so each entry is one short gather-dot
-//! over contiguous memory. Dynamic regularisation replaces a pivot whose sign is wrong or
-//! whose magnitude is below `eps` by `sign · delta`, as quasi-definite solvers do.
+//! `L` (unit lower triangular) has two index structures, both built once at setup: its row
+//! patterns ([`row_pattern`], from the elimination tree; row `k` holds the columns `j < k` of
+//! its nonzeros in ascending order), which schedule the numeric work, so it needs no tree, no
+//! marks and no stacks; and its columns ([`col_pattern`]; column `c` holds its rows
+//! ascending), in whose order the values are stored. [`factor_in_place`] is the up-looking
+//! (row-by-row) factorisation in column form: row `k` is the triangular solve of column `k`
+//! of `K` with the columns computed so far, each column `c` of row `k`'s pattern scattering
+//! `L[r, c] y_c` into the rows below it and receiving `L[k, c]` at its end (issue 9 part 17;
+//! until then the values were stored by rows and each entry was a gather-dot over row `c`,
+//! about 7 % slower per solve on the guidance SOCPs). Dynamic regularisation replaces a
+//! pivot whose sign is wrong or whose magnitude is below `eps` by `sign · delta`, as
+//! quasi-definite solvers do.
 //!
 //! The triangular solves read the right-hand side through the ordering and write the
-//! solution back through it ([`solve_perm`]), so no separate gather/scatter pass is needed.
+//! solution back through it ([`solve_perm`]), so no separate gather/scatter pass is needed:
+//! forward is a scatter per column, backward a dot product per column.
 
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
@@ -208,6 +213,37 @@ pub(crate) fn row_pattern<X: Idx, Y: Idx>(
     }
 }
 
+/// The column structure of `L` from its rows (`lp`, `li`, sorted rows): column pointers
+/// `cp` (dim + 1) and the rows of each column in `ci` (ascending, the order in which
+/// [`factor_in_place`] appends them). `cnt` is a scratch of dim entries. The values of `L`
+/// are stored in this column order.
+pub(crate) fn col_pattern<X: Idx>(
+    dim: usize,
+    lp: &[u32],
+    li: &[X],
+    cp: &mut [u32],
+    ci: &mut [X],
+    cnt: &mut [u32],
+) {
+    cnt[..dim].fill(0);
+    let nnz = lp[dim] as usize;
+    for &c in &li[..nnz] {
+        cnt[c.at()] += 1;
+    }
+    cp[0] = 0;
+    for c in 0..dim {
+        cp[c + 1] = cp[c] + cnt[c];
+        cnt[c] = cp[c];
+    }
+    for k in 0..dim {
+        for &c in &li[lp[k] as usize..lp[k + 1] as usize] {
+            let c = c.at();
+            ci[cnt[c] as usize] = X::of(k);
+            cnt[c] += 1;
+        }
+    }
+}
+
 /// The second-order-cone blocks of the KKT matrix, for [`factor_in_place`]: a block whose rows
 /// are eliminated before any other column touches them is factored in closed form from its
 /// scaling point instead of by elimination. Near the optimum the block `−W² − εI` has a
@@ -301,8 +337,8 @@ fn soc_st(w: &[f64], f: u64, a: f64, b: f64) -> f64 {
 
 /// The closed form of row `k` of `L` and its pivot when `k` is a row of a second-order cone
 /// block none of whose rows so far was touched by a column outside the block; `None`
-/// otherwise (the eliminated values stand). Overwrites `row` (row `k`'s multipliers, in the
-/// order of its pattern) and returns the pivot.
+/// otherwise (the eliminated values stand). Writes row `k`'s multipliers, in the order of
+/// its pattern, to `row` and returns the pivot.
 fn soc_row<X: Idx>(
     sb: &SocBlocks<'_>,
     k: usize,
@@ -354,25 +390,35 @@ fn soc_row<X: Idx>(
     Some(dk * soc_st(w, ek | (1u64 << lk), a, b) / soc_st(w, ek, a, b))
 }
 
-/// Numeric factorisation `K = L D Lᵀ` in place (`L` by rows in `lp`/`li`/`lx`,
-/// `dinv = D⁻¹`).
+/// Numeric factorisation `K = L D Lᵀ` in place (`L` by columns in `cp`/`ci`/`lx`, its row
+/// patterns in `lp`/`li`, `dinv = D⁻¹`).
 ///
 /// On entry `lx` holds the strict upper triangle of the permuted `K` where `L` will be:
-/// `K[c, k]` (`c < k`) at the position of `c` in row `k`'s pattern, which contains every
-/// such entry, and 0 at the fill positions; `dinv[k]` holds `K[k, k]` (the tests' `scatter_kkt`
-/// writes that layout from a CSC `K`; the solver's value maps write it directly). Row `k` of `L` only needs column `k` of `K`, which sits in row `k`'s
-/// own slots, so the factor overwrites the values as it goes and no separate copy of `K`
-/// is kept (docs/solver.md, "Workspace", part 12).
+/// `K[c, k]` (`c < k`) at the position of row `k` in column `c` of `L`, which contains every
+/// such entry, and 0 at the fill positions; `dinv[k]` holds `K[k, k]` (the tests'
+/// `scatter_kkt` writes that layout from a CSC `K`; the solver's value maps write it
+/// directly). Row `k` of `L` only needs column `k` of `K`, which sits in row `k`'s own
+/// slots, so the factor overwrites the values as it goes and no separate copy of `K` is
+/// kept (docs/solver.md, "Workspace", part 12).
+///
+/// Row `k` is the triangular solve `L₀ D₀ l = K[0..k, k]` by columns (issue 9 part 17):
+/// for each column `c` of row `k`'s pattern in increasing order, `y_c` is final, then
+/// `y_r −= L[r, c] y_c` for the entries of column `c` so far (rows `r < k`, all in row `k`'s
+/// pattern), and `L[k, c] = y_c / d_c` is appended to column `c`. The scatters of one entry
+/// are independent, so no chain of additions closes each entry (docs/solver.md, item 12).
 ///
 /// Row `k` is primal (sign +1) when `perm[k] < n`, else dual (sign −1). `y` is a zeroed
-/// scratch vector of length `dim` and is left zeroed. Isolated second-order cone blocks take
-/// their closed form when `soc` is given (see [`SocBlocks`]). Returns the number of
-/// dynamically regularised pivots, or `None` if a pivot is not finite.
+/// scratch vector of length `dim` and is left zeroed; `cnext` (length `dim`) is scratch.
+/// Isolated second-order cone blocks take their closed form when `soc` is given (see
+/// [`SocBlocks`]). Returns the number of dynamically regularised pivots, or `None` if a
+/// pivot is not finite.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn factor_in_place<X: Idx>(
     dim: usize,
     lp: &[u32],
     li: &[X],
+    cp: &[u32],
+    ci: &[X],
     lx: &mut [f64],
     dinv: &mut [f64],
     perm: &[X],
@@ -380,43 +426,52 @@ pub(crate) fn factor_in_place<X: Idx>(
     eps: f64,
     delta: f64,
     y: &mut [f64],
+    cnext: &mut [u32],
     soc: Option<&SocBlocks<'_>>,
 ) -> Option<usize> {
     let mut nreg = 0usize;
     let dim = dim
         .min(dinv.len())
         .min(y.len())
-        .min(lp.len().saturating_sub(1));
+        .min(cnext.len())
+        .min(lp.len().saturating_sub(1))
+        .min(cp.len().saturating_sub(1));
     y[..dim].fill(0.0);
+    cnext[..dim].copy_from_slice(&cp[..dim]);
+    let mut closed = [0.0f64; SOC_CLOSED_MAX];
     for k in 0..dim {
         // `K[k, k]`, the value the pivot starts from.
         let mut dk = dinv[k];
-        let (a, b) = (lp[k] as usize, lp[k + 1] as usize);
-        let (done, rest) = lx.split_at_mut(a);
-        let row = &mut rest[..b - a];
-        for (q, &c) in li[a..b].iter().enumerate() {
+        let pattern = &li[lp[k] as usize..lp[k + 1] as usize];
+        for &c in pattern {
             let c = c.at();
-            let (ca, cb) = (lp[c] as usize, lp[c + 1] as usize);
-            // `row[q]` is `K[c, k]` (0 at a fill position); the dot product reads the
-            // entries of `y` this row computed already (row `c`'s pattern is in row `k`'s,
-            // below `c`).
-            let s = row[q] - sparse_dot(&li[ca..cb], &done[ca..cb], y);
-            y[c] = s;
-            let l = s * dinv[c];
-            row[q] = l;
-            dk -= s * l;
+            y[c] = lx[cnext[c] as usize];
         }
-        for &c in &li[a..b] {
-            y[c.at()] = 0.0;
+        for &c in pattern {
+            let c = c.at();
+            let (a, e) = (cp[c] as usize, cnext[c] as usize);
+            let (col, rest) = lx.split_at_mut(e);
+            let yc = y[c];
+            y[c] = 0.0;
+            for (&r, &l) in ci[a..e].iter().zip(&col[a..]) {
+                y[r.at()] -= l * yc;
+            }
+            let l = yc * dinv[c];
+            rest[0] = l;
+            cnext[c] += 1;
+            dk -= yc * l;
         }
         let sg = if perm[k].at() < n { 1.0 } else { -1.0 };
         if let Some(sb) = soc {
-            if let Some(d) = soc_row(sb, k, perm, lp, li, dinv, row) {
+            if let Some(d) = soc_row(sb, k, perm, lp, li, dinv, &mut closed) {
                 // Counted when elimination would have lost the pivot's sign: the solver
                 // then checks its refinement and watches the step, as after dynamic
                 // regularisation (but does not raise the static regularisation).
                 if !(dk * sg > eps) {
                     sb.rescued.set(sb.rescued.get() + 1);
+                }
+                for (&c, &v) in pattern.iter().zip(&closed) {
+                    lx[cnext[c.at()] as usize - 1] = v;
                 }
                 dk = d;
             }
@@ -434,9 +489,9 @@ pub(crate) fn factor_in_place<X: Idx>(
 }
 
 /// Writes the upper triangle of a permuted `K` (CSC `kp`/`ki`/`kx`) into the layout
-/// [`factor_in_place`] takes: `lx` zeroed, then `K[c, k]` at `c`'s position in row `k` of
-/// `L` (`lp`/`li`, sorted rows), and `dinv[k] = K[k, k]`. Returns false if an entry has no
-/// position (the pattern is not that of `L`).
+/// [`factor_in_place`] takes: `lx` zeroed, then `K[c, k]` at row `k`'s position in column
+/// `c` of `L` (`cp`/`ci`, sorted columns), and `dinv[k] = K[k, k]`. Returns false if an entry
+/// has no position (the pattern is not that of `L`).
 #[cfg(test)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn scatter_kkt<X: Idx, Y: Idx>(
@@ -444,22 +499,22 @@ pub(crate) fn scatter_kkt<X: Idx, Y: Idx>(
     kp: &[X],
     ki: &[X],
     kx: &[f64],
-    lp: &[u32],
-    li: &[Y],
+    cp: &[u32],
+    ci: &[Y],
     lx: &mut [f64],
     dinv: &mut [f64],
 ) -> bool {
     lx.fill(0.0);
     dinv[..dim].fill(0.0);
     for k in 0..dim {
-        let (a, b) = (lp[k] as usize, lp[k + 1] as usize);
         for t in kp[k].at()..kp[k + 1].at() {
             let r = ki[t].at();
             if r == k {
                 dinv[k] += kx[t];
                 continue;
             }
-            match li[a..b].binary_search_by(|c| c.at().cmp(&r)) {
+            let (a, b) = (cp[r] as usize, cp[r + 1] as usize);
+            match ci[a..b].binary_search_by(|c| c.at().cmp(&k)) {
                 Ok(q) => lx[a + q] += kx[t],
                 Err(_) => return false,
             }
@@ -468,11 +523,33 @@ pub(crate) fn scatter_kkt<X: Idx, Y: Idx>(
     true
 }
 
-/// Solves `L D Lᵀ x = b` in place (permuted order).
+/// `x ← L⁻¹ x` with `L` by columns: each `x_c`, once final, is scattered down its column.
+fn forward<X: Idx>(dim: usize, cp: &[u32], ci: &[X], lx: &[f64], x: &mut [f64]) {
+    for c in 0..dim {
+        let (a, b) = (cp[c] as usize, cp[c + 1] as usize);
+        let xc = x[c];
+        for (&r, &l) in ci[a..b].iter().zip(&lx[a..b]) {
+            x[r.at()] -= l * xc;
+        }
+    }
+}
+
+/// `x ← L⁻ᵀ D⁻¹ x` with `L` by columns: a dot product per column, last to first.
+fn backward<X: Idx>(dim: usize, cp: &[u32], ci: &[X], lx: &[f64], dinv: &[f64], x: &mut [f64]) {
+    for (v, d) in x[..dim].iter_mut().zip(&dinv[..dim]) {
+        *v *= d;
+    }
+    for c in (0..dim).rev() {
+        let (a, b) = (cp[c] as usize, cp[c + 1] as usize);
+        x[c] -= sparse_dot(&ci[a..b], &lx[a..b], x);
+    }
+}
+
+/// Solves `L D Lᵀ x = b` in place (permuted order; `L` by columns).
 pub(crate) fn solve<X: Idx>(
     dim: usize,
-    lp: &[u32],
-    li: &[X],
+    cp: &[u32],
+    ci: &[X],
     lx: &[f64],
     dinv: &[f64],
     x: &mut [f64],
@@ -480,35 +557,18 @@ pub(crate) fn solve<X: Idx>(
     let dim = dim
         .min(x.len())
         .min(dinv.len())
-        .min(lp.len().saturating_sub(1));
-    for i in 0..dim {
-        let (a, b) = (lp[i] as usize, lp[i + 1] as usize);
-        x[i] -= sparse_dot(&li[a..b], &lx[a..b], x);
-    }
-    backward(dim, lp, li, lx, dinv, x);
-}
-
-/// `x ← L⁻ᵀ D⁻¹ x`.
-fn backward<X: Idx>(dim: usize, lp: &[u32], li: &[X], lx: &[f64], dinv: &[f64], x: &mut [f64]) {
-    for (v, d) in x[..dim].iter_mut().zip(&dinv[..dim]) {
-        *v *= d;
-    }
-    for i in (0..dim).rev() {
-        let (a, b) = (lp[i] as usize, lp[i + 1] as usize);
-        let xi = x[i];
-        for (&j, &l) in li[a..b].iter().zip(&lx[a..b]) {
-            x[j.at()] -= l * xi;
-        }
-    }
+        .min(cp.len().saturating_sub(1));
+    forward(dim, cp, ci, lx, x);
+    backward(dim, cp, ci, lx, dinv, x);
 }
 
 /// Solves `L D Lᵀ x = P b` with `(P b)[k] = b[perm[k]]`: `b` in the original order, `x`
-/// (length `dim`) in the permuted order.
+/// (length `dim`) in the permuted order (`L` by columns).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn solve_perm<X: Idx>(
     dim: usize,
-    lp: &[u32],
-    li: &[X],
+    cp: &[u32],
+    ci: &[X],
     lx: &[f64],
     dinv: &[f64],
     perm: &[X],
@@ -519,13 +579,12 @@ pub(crate) fn solve_perm<X: Idx>(
         .min(x.len())
         .min(dinv.len())
         .min(perm.len())
-        .min(lp.len().saturating_sub(1));
-    for i in 0..dim {
-        let (a, e) = (lp[i] as usize, lp[i + 1] as usize);
-        let bi = b.get(perm[i].at()).copied().unwrap_or(0.0);
-        x[i] = bi - sparse_dot(&li[a..e], &lx[a..e], x);
+        .min(cp.len().saturating_sub(1));
+    for (xi, p) in x[..dim].iter_mut().zip(&perm[..dim]) {
+        *xi = b.get(p.at()).copied().unwrap_or(0.0);
     }
-    backward(dim, lp, li, lx, dinv, x);
+    forward(dim, cp, ci, lx, x);
+    backward(dim, cp, ci, lx, dinv, x);
 }
 
 /// Two right-hand sides at once: solves `L D Lᵀ x = P b` for `b = b0` and `b = b1` (original
@@ -535,8 +594,8 @@ pub(crate) fn solve_perm<X: Idx>(
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn solve_perm2<X: Idx>(
     dim: usize,
-    lp: &[u32],
-    li: &[X],
+    cp: &[u32],
+    ci: &[X],
     lx: &[f64],
     dinv: &[f64],
     perm: &[X],
@@ -548,34 +607,31 @@ pub(crate) fn solve_perm2<X: Idx>(
         .min(x.len() / 2)
         .min(dinv.len())
         .min(perm.len())
-        .min(lp.len().saturating_sub(1));
-    for i in 0..dim {
-        let (a, e) = (lp[i] as usize, lp[i + 1] as usize);
-        let p = perm[i].at();
-        let bi0 = b0.get(p).copied().unwrap_or(0.0);
-        let bi1 = b1.get(p).copied().unwrap_or(0.0);
-        let d = sparse_dot2(&li[a..e], &lx[a..e], x);
-        let xi = pair(x, i);
-        xi[0] = bi0 - d[0];
-        xi[1] = bi1 - d[1];
+        .min(cp.len().saturating_sub(1));
+    for (xi, p) in x[..2 * dim].chunks_exact_mut(2).zip(&perm[..dim]) {
+        let p = p.at();
+        xi[0] = b0.get(p).copied().unwrap_or(0.0);
+        xi[1] = b1.get(p).copied().unwrap_or(0.0);
     }
-    backward2(dim, lp, li, lx, dinv, x);
-}
-
-/// [`backward`] for two interleaved columns.
-fn backward2<X: Idx>(dim: usize, lp: &[u32], li: &[X], lx: &[f64], dinv: &[f64], x: &mut [f64]) {
+    for c in 0..dim {
+        let (a, b) = (cp[c] as usize, cp[c + 1] as usize);
+        let xc = at2(x, c);
+        for (&r, &l) in ci[a..b].iter().zip(&lx[a..b]) {
+            let xr = pair(x, r.at());
+            xr[0] -= l * xc[0];
+            xr[1] -= l * xc[1];
+        }
+    }
     for (v, &d) in x[..2 * dim].chunks_exact_mut(2).zip(&dinv[..dim]) {
         v[0] *= d;
         v[1] *= d;
     }
-    for i in (0..dim).rev() {
-        let (a, b) = (lp[i] as usize, lp[i + 1] as usize);
-        let xi = at2(x, i);
-        for (&j, &l) in li[a..b].iter().zip(&lx[a..b]) {
-            let xj = pair(x, j.at());
-            xj[0] -= l * xi[0];
-            xj[1] -= l * xi[1];
-        }
+    for c in (0..dim).rev() {
+        let (a, b) = (cp[c] as usize, cp[c + 1] as usize);
+        let d = sparse_dot2(&ci[a..b], &lx[a..b], x);
+        let xc = pair(x, c);
+        xc[0] -= d[0];
+        xc[1] -= d[1];
     }
 }
 
@@ -616,7 +672,8 @@ mod tests {
     use super::*;
     use std::{vec, vec::Vec};
 
-    /// Symbolic + numeric factorisation of an upper CSC pattern; returns (lp, li, lx, dinv).
+    /// Symbolic + numeric factorisation of an upper CSC pattern; returns the columns of `L`
+    /// (`cp`, `ci`), its values by columns and `dinv`.
     fn ldl(
         kp: &[u32],
         ki: &[u32],
@@ -631,15 +688,18 @@ mod tests {
         let nnzl = row_counts(dim, kp, ki, &parent, &mut work, &mut lp);
         let mut li = vec![0u32; nnzl];
         row_pattern(dim, kp, ki, &parent, &mut work, &lp, &mut li);
+        let (mut cp, mut ci) = (vec![0u32; dim + 1], vec![0u32; nnzl]);
+        col_pattern(dim, &lp, &li, &mut cp, &mut ci, &mut work);
         let (mut lx, mut dinv, mut y) = (vec![0.0; nnzl], vec![0.0; dim], vec![0.0; dim]);
-        assert!(scatter_kkt(dim, kp, ki, kx, &lp, &li, &mut lx, &mut dinv));
+        assert!(scatter_kkt(dim, kp, ki, kx, &cp, &ci, &mut lx, &mut dinv));
         let nreg = factor_in_place(
-            dim, &lp, &li, &mut lx, &mut dinv, perm, n, 1e-13, 1e-7, &mut y, None,
+            dim, &lp, &li, &cp, &ci, &mut lx, &mut dinv, perm, n, 1e-13, 1e-7, &mut y, &mut work,
+            None,
         )
         .unwrap();
         assert_eq!(nreg, 0);
         assert!(y.iter().all(|&v| v == 0.0));
-        (lp, li, lx, dinv)
+        (cp, ci, lx, dinv)
     }
 
     #[test]
@@ -691,9 +751,11 @@ mod tests {
         let perm = [0u32, 1, 2];
         let (lp, li, lx, dinv) = ldl(&kp, &ki, &kx, &perm, 2);
         // Hand-checked: l10 = 1/4, d1 = 3 − 1/4 = 11/4; l20 = 1/2, l21 = (0 − ½·1)/(11/4)·…
-        assert_eq!(lp, vec![0, 0, 1, 3]);
-        assert_eq!(li, vec![0, 0, 1]);
+        // `L` by columns: column 0 holds rows 1 and 2, column 1 row 2.
+        assert_eq!(lp, vec![0, 2, 3, 3]);
+        assert_eq!(li, vec![1, 2, 2]);
         assert!((lx[0] - 0.25).abs() < 1e-15);
+        assert!((lx[1] - 0.5).abs() < 1e-15);
         assert!((1.0 / dinv[1] - 2.75).abs() < 1e-15);
         let l21 = (0.0 - 0.5 * 4.0 * 0.25) / 2.75;
         assert!((lx[2] - l21).abs() < 1e-15);
@@ -785,7 +847,7 @@ mod tests {
         }
     }
 
-    /// Row patterns and values against a dense elimination, on seeded random
+    /// Column patterns and values against a dense elimination, on seeded random
     /// quasi-definite matrices (first half positive definite block, second half negative).
     #[test]
     fn matches_dense_elimination_on_random_quasi_definite_matrices() {
@@ -848,18 +910,22 @@ mod tests {
                     }
                 }
             }
-            for r in 0..dim {
-                let row: Vec<u32> = li[lp[r] as usize..lp[r + 1] as usize].to_vec();
-                let want: Vec<u32> = (0..r as u32).filter(|&c| nz[r][c as usize]).collect();
-                assert_eq!(row, want, "case {case}, row {r}");
-                for (q, &c) in row.iter().enumerate() {
-                    let got = lx[lp[r] as usize + q];
+            // `ldl` returns `L` by columns (`cp`, `ci`).
+            let (cp, ci) = (lp, li);
+            for c in 0..dim {
+                let col: Vec<u32> = ci[cp[c] as usize..cp[c + 1] as usize].to_vec();
+                let want: Vec<u32> = (c as u32 + 1..dim as u32)
+                    .filter(|&r| nz[r as usize][c])
+                    .collect();
+                assert_eq!(col, want, "case {case}, column {c}");
+                for (q, &r) in col.iter().enumerate() {
+                    let got = lx[cp[c] as usize + q];
                     assert!(
-                        (got - l[r][c as usize]).abs() < 1e-12,
+                        (got - l[r as usize][c]).abs() < 1e-12,
                         "case {case} L[{r},{c}]"
                     );
                 }
-                assert!((1.0 / dinv[r] - d[r]).abs() < 1e-10 * d[r].abs().max(1.0));
+                assert!((1.0 / dinv[c] - d[c]).abs() < 1e-10 * d[c].abs().max(1.0));
             }
         }
     }
@@ -918,6 +984,8 @@ mod tests {
             let nnzl = row_counts(dim, &kp, &ki, &parent, &mut work, &mut lp);
             let mut li = vec![0u32; nnzl];
             row_pattern(dim, &kp, &ki, &parent, &mut work, &lp, &mut li);
+            let (mut cp, mut ci) = (vec![0u32; dim + 1], vec![0u32; nnzl]);
+            col_pattern(dim, &lp, &li, &mut cp, &mut ci, &mut work);
             let table = [2u32, 0, q as u32];
             let rescued = core::cell::Cell::new(0);
             let sb = SocBlocks {
@@ -932,11 +1000,13 @@ mod tests {
             };
             let run = |soc: Option<&SocBlocks<'_>>| {
                 let (mut lx, mut dinv, mut y) = (vec![0.0; nnzl], vec![0.0; dim], vec![0.0; dim]);
+                let mut cur = vec![0u32; dim];
                 assert!(scatter_kkt(
-                    dim, &kp, &ki, &kx, &lp, &li, &mut lx, &mut dinv
+                    dim, &kp, &ki, &kx, &cp, &ci, &mut lx, &mut dinv
                 ));
                 let nreg = factor_in_place(
-                    dim, &lp, &li, &mut lx, &mut dinv, &perm, 0, 1e-13, 2e-7, &mut y, soc,
+                    dim, &lp, &li, &cp, &ci, &mut lx, &mut dinv, &perm, 0, 1e-13, 2e-7, &mut y,
+                    &mut cur, soc,
                 )
                 .unwrap();
                 (nreg, lx, dinv)
@@ -951,10 +1021,10 @@ mod tests {
             // L D Lᵀ against the block, relative to its largest entry.
             let kmax = kx.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             let mut dense_l = vec![vec![0.0; dim]; dim];
-            for r in 0..dim {
-                dense_l[r][r] = 1.0;
-                for t in lp[r] as usize..lp[r + 1] as usize {
-                    dense_l[r][li[t] as usize] = lx_c[t];
+            for c in 0..dim {
+                dense_l[c][c] = 1.0;
+                for t in cp[c] as usize..cp[c + 1] as usize {
+                    dense_l[ci[t] as usize][c] = lx_c[t];
                 }
             }
             for c in 0..dim {

@@ -155,7 +155,8 @@ pub const fn workspace_f64_len(
 /// `P`'s upper triangle, `nh` entries in the cone blocks of the KKT matrix (a nonnegative or
 /// zero row counts 1, a second-order cone of dimension q counts q(q+1)/2) and `factor_u32`
 /// integers of the factor's structure ([`Requirement::factor_u32_len`]:
-/// `n + m + 1 + ⌈nnz(L)/2⌉` for the scalar factor, whose row pattern is stored as `u16`, the
+/// `2(n + m + 1 + ⌈nnz(L)/2⌉)` for the scalar factor, whose row patterns and columns are
+/// stored as `u16` beside their `u32` pointers, the
 /// supernodal structure otherwise). The fixed part holds the ordering and its inverse as
 /// `u16`, two per integer, the value maps (where each entry of `P`, `A`, the primal
 /// diagonal and the cone blocks goes) and the cone table. The KKT pattern and the setup's
@@ -207,7 +208,7 @@ struct Layout {
     ns: usize,
     /// Length of the supernodes' row lists.
     nrows: usize,
-    /// Supernodal factor (else the scalar one by rows).
+    /// Supernodal factor (else the scalar one, `L` by columns).
     supernodal: bool,
     /// FNV-1a hash of the sparsity pattern and cones (with the sizes above it identifies the
     /// problem family whose symbolic factorisation is cached).
@@ -269,13 +270,13 @@ impl Layout {
         }
     }
 
-    /// `u32`s of the factor's structure: `lp` and `li` (scalar) or the supernodal structure
-    /// and its scratch.
+    /// `u32`s of the factor's structure: the rows (`lp`, `li`) and columns (`cp`, `ci`) of
+    /// `L` (scalar) or the supernodal structure and its scratch.
     fn factor_u32(&self) -> usize {
         if self.supernodal {
             self.shape().len()
         } else {
-            self.dim + 1 + self.nnz_l.div_ceil(2)
+            2 * scalar_half(self.dim, self.nnz_l)
         }
     }
 
@@ -285,6 +286,22 @@ impl Layout {
 }
 
 const F_SEGMENTS: usize = 20;
+
+/// `u32`s of one half of the scalar factor's structure: `dim + 1` pointers (`u32`) and
+/// `nnz(L)` indices (`u16`, two per `u32`). The rows of `L` come first, then its columns.
+const fn scalar_half(dim: usize, nnz_l: usize) -> usize {
+    dim + 1 + nnz_l.div_ceil(2)
+}
+
+/// The scalar factor's structure in the `u32` tail `w`: rows `(lp, li)` and columns
+/// `(cp, ci)` of `L`.
+fn scalar_parts(w: &[u32], dim: usize, nnz_l: usize) -> (&[u32], &[u16], &[u32], &[u16]) {
+    let half = scalar_half(dim, nnz_l).min(w.len());
+    let (rows, cols) = w.split_at(half);
+    let (lp, li) = rows.split_at((dim + 1).min(rows.len()));
+    let (cp, ci) = cols.split_at((dim + 1).min(cols.len()));
+    (lp, narrow_ref(li, nnz_l), cp, narrow_ref(ci, nnz_l))
+}
 
 /// Mutable views of the float workspace.
 struct FWs<'a> {
@@ -1153,25 +1170,33 @@ fn build_symbolic(
         return Err(ProblemError::Backend);
     }
     let nnz_l = ldl::row_counts(dim, kp, ki, parent, mark, lp);
-    // The pattern of `L` is stored as u16, two per u32.
+    // The rows of `L` and then its columns, indices as u16, two per u32.
     let li_u32 = nnz_l.div_ceil(2);
-    if li_u32 > head.len() {
+    if 2 * li_u32 + dim + 1 > head.len() {
         return Err(ProblemError::WorkspaceTooSmall {
-            needed: 4 * (fixed + li_u32 + dim + 1),
+            needed: 4 * (fixed + 2 * scalar_half(dim, nnz_l)),
             available: 4 * (fixed + tl),
         });
     }
-    let li = narrow(&mut head[..li_u32], nnz_l);
+    let (li_w, head) = head.split_at_mut(li_u32);
+    let (cp, ci_w) = head.split_at_mut(dim + 1);
+    let li = narrow(li_w, nnz_l);
     ldl::row_pattern(dim, kp, ki, parent, mark, lp, li);
     let li = &*li;
-    // Each KKT entry's place for the in-place factor: `K[r, k]` (r < k) at r's position in
-    // row k of `L`, which holds it (the row pattern starts from column k of `K`), and
+    let ci = narrow(&mut ci_w[..li_u32], nnz_l);
+    ldl::col_pattern(dim, lp, li, cp, ci, next);
+    let ci = &*ci;
+    // Each KKT entry's place for the in-place factor: `K[r, k]` (r < k) at row k's position
+    // in column r of `L`, which holds it (the row pattern starts from column k of `K`), and
     // `K[k, k]` at `dinv[k]`, after `L` (position nnz_l + k). `ki` is overwritten with the
-    // places, `mark` holds the positions of the current row's columns.
+    // places; `next` is each column's cursor and `mark` holds row k's slot in each column
+    // of its pattern.
+    next[..dim].copy_from_slice(&cp[..dim]);
     for k in 0..dim {
-        let (a, b) = (lp[k] as usize, lp[k + 1] as usize);
-        for (q, &c) in li[a..b].iter().enumerate() {
-            mark[c as usize] = (a + q) as u32;
+        for &c in &li[lp[k] as usize..lp[k + 1] as usize] {
+            let c = c as usize;
+            mark[c] = next[c];
+            next[c] += 1;
         }
         for t in kp[k] as usize..kp[k + 1] as usize {
             let r = ki[t] as usize;
@@ -1179,7 +1204,7 @@ fn build_symbolic(
                 (nnz_l + k) as u32
             } else {
                 let q = mark[r] as usize;
-                if q < a || q >= b || li[q] as usize != r {
+                if q < cp[r] as usize || q >= cp[r + 1] as usize || ci[q] as usize != k {
                     return Err(ProblemError::Backend);
                 }
                 q as u32
@@ -1205,7 +1230,7 @@ fn build_symbolic(
         ..stats
     };
     Ok(Symbolic {
-        tail_peak: li_u32 + dim + 1,
+        tail_peak: 2 * scalar_half(dim, nnz_l),
         scratch_peak: scratch_peak.max(2 * dim),
         shape,
         stats,
@@ -1660,8 +1685,10 @@ impl State<'_, '_> {
                 fw.kb,
             )
         } else {
-            let (lp, li) = li.split_at((lay.dim + 1).min(li.len()));
-            let li = narrow_ref(li, lay.nnz_l);
+            let (lp, li, cp, ci) = scalar_parts(li, lay.dim, lay.nnz_l);
+            // The accumulator and the columns' cursors share the KKT-solve scratch.
+            let (y, cur) = fw.kb.split_at_mut(lay.dim.min(fw.kb.len()));
+            let cnext: &mut [u32] = bytemuck::cast_slice_mut(cur);
             let soc = ldl::SocBlocks {
                 n: lay.n,
                 table: iw.cones,
@@ -1676,13 +1703,16 @@ impl State<'_, '_> {
                 lay.dim,
                 lp,
                 li,
+                cp,
+                ci,
                 fw.lx,
                 fw.dinv,
                 iw.perm,
                 lay.n,
                 DYN_REG_EPS,
                 DYN_REG_DELTA,
-                fw.kb,
+                y,
+                cnext,
                 if scaled && self.closed_cones {
                     Some(&soc)
                 } else {
@@ -2198,8 +2228,9 @@ struct WatchedStep {
 /// The structure of the factor in use.
 #[derive(Clone, Copy)]
 enum Fac<'a> {
-    /// Scalar factor by rows (`ipm/ldl.rs`).
-    Rows { lp: &'a [u32], li: &'a [u16] },
+    /// Scalar factor (`ipm/ldl.rs`): `L` by columns (`cp`, `ci`; the solves) and its row
+    /// patterns (`lp`, `li`; the factorisation).
+    Rows { cp: &'a [u32], ci: &'a [u16] },
     /// Supernodal factor (`ipm/sn.rs`).
     Sn(sn::Sn<'a>),
 }
@@ -2273,11 +2304,8 @@ impl<'a> Kkt<'a> {
             fac: if lay.supernodal {
                 Fac::Sn(sn::Sn::view(li, &lay.shape()))
             } else {
-                let (lp, li) = li.split_at((lay.dim + 1).min(li.len()));
-                Fac::Rows {
-                    lp,
-                    li: narrow_ref(li, lay.nnz_l),
-                }
+                let (_, _, cp, ci) = scalar_parts(li, lay.dim, lay.nnz_l);
+                Fac::Rows { cp, ci }
             },
             lx,
             dinv,
@@ -2299,7 +2327,7 @@ impl<'a> Kkt<'a> {
     fn solve_perm(&self, b: &[f64], x: &mut [f64]) {
         let (dim, dinv, perm) = (self.dim, self.dinv, self.perm);
         match self.fac {
-            Fac::Rows { lp, li } => ldl::solve_perm(dim, lp, li, self.lx, dinv, perm, b, x),
+            Fac::Rows { cp, ci } => ldl::solve_perm(dim, cp, ci, self.lx, dinv, perm, b, x),
             Fac::Sn(f) => sn::solve_perm(&f, self.lx, &dinv[..dim], &perm[..dim], b, x),
         }
     }
@@ -2308,7 +2336,7 @@ impl<'a> Kkt<'a> {
     fn solve(&self, x: &mut [f64]) {
         let (dim, dinv) = (self.dim, self.dinv);
         match self.fac {
-            Fac::Rows { lp, li } => ldl::solve(dim, lp, li, self.lx, dinv, x),
+            Fac::Rows { cp, ci } => ldl::solve(dim, cp, ci, self.lx, dinv, x),
             Fac::Sn(f) => sn::solve(&f, self.lx, &dinv[..dim], x),
         }
     }
@@ -2317,8 +2345,8 @@ impl<'a> Kkt<'a> {
     fn solve_perm2(&self, b0: &[f64], b1: &[f64], x: &mut [f64]) {
         let (dim, dinv, perm) = (self.dim, self.dinv, self.perm);
         match self.fac {
-            Fac::Rows { lp, li } => {
-                ldl::solve_perm2(dim, lp, li, self.lx, dinv, perm, b0, b1, x);
+            Fac::Rows { cp, ci } => {
+                ldl::solve_perm2(dim, cp, ci, self.lx, dinv, perm, b0, b1, x);
             }
             Fac::Sn(f) => sn::solve_perm2(&f, self.lx, &dinv[..dim], &perm[..dim], b0, b1, x),
         }

@@ -1225,7 +1225,7 @@ mod tests {
     ];
 
     /// `L` and `D` of the supernodal factor equal the scalar row-by-row factor's
-    /// (`ldl::factor`, itself checked against a dense elimination) to rounding, for every
+    /// (`ldl::factor_in_place`, itself checked against a dense elimination) to rounding, for every
     /// amalgamation rule; entries of the supernodal structure outside `L`'s pattern (the
     /// explicit zeros of amalgamation) are exactly zero.
     #[test]
@@ -1241,18 +1241,21 @@ mod tests {
             let nnzl = ldl::row_counts(dim, &kp, &ki, &parent, &mut work, &mut lp);
             let mut li = vec![0u32; nnzl];
             ldl::row_pattern(dim, &kp, &ki, &parent, &mut work, &lp, &mut li);
+            let (mut cp, mut ci) = (vec![0u32; dim + 1], vec![0u32; nnzl]);
+            ldl::col_pattern(dim, &lp, &li, &mut cp, &mut ci, &mut work);
             let (mut lx, mut dinv, mut y) = (vec![0.0; nnzl], vec![0.0; dim], vec![0.0; dim]);
             assert!(ldl::scatter_kkt(
-                dim, &kp, &ki, &kx, &lp, &li, &mut lx, &mut dinv
+                dim, &kp, &ki, &kx, &cp, &ci, &mut lx, &mut dinv
             ));
             let nr = ldl::factor_in_place(
-                dim, &lp, &li, &mut lx, &mut dinv, &perm, np, 1e-13, 2e-7, &mut y, None,
+                dim, &lp, &li, &cp, &ci, &mut lx, &mut dinv, &perm, np, 1e-13, 2e-7, &mut y,
+                &mut work, None,
             )
             .unwrap();
             let mut dense = vec![vec![0.0; dim]; dim];
-            for r in 0..dim {
-                for q in lp[r] as usize..lp[r + 1] as usize {
-                    dense[r][li[q] as usize] = lx[q];
+            for c in 0..dim {
+                for q in cp[c] as usize..cp[c + 1] as usize {
+                    dense[ci[q] as usize][c] = lx[q];
                 }
             }
             for rule in RULES {

@@ -686,15 +686,15 @@ fn refinement_product_is_the_matrix_the_in_place_factor_receives() {
             }
         }
         let v: Vec<f64> = (0..dim).map(|_| rnd() - 0.5).collect(); // permuted order
-        // The product with the values the factor receives, read from L's slots and D.
-        let (lp, lis) = li.split_at(dim + 1);
-        let lis = narrow_ref(lis, lay.nnz_l);
+        // The product with the values the factor receives, read from L's slots (by
+        // columns) and D.
+        let (_, _, cp, ci) = scalar_parts(li, dim, lay.nnz_l);
         let mut y_in = std::vec![0.0; dim];
-        for r in 0..dim {
-            let sg = if (iw.perm[r] as usize) < n { 1.0 } else { -1.0 };
-            y_in[r] += (fw.dinv[r] - sg * reg) * v[r];
-            for q in lp[r] as usize..lp[r + 1] as usize {
-                let c = lis[q] as usize;
+        for c in 0..dim {
+            let sg = if (iw.perm[c] as usize) < n { 1.0 } else { -1.0 };
+            y_in[c] += (fw.dinv[c] - sg * reg) * v[c];
+            for q in cp[c] as usize..cp[c + 1] as usize {
+                let r = ci[q] as usize;
                 y_in[r] += fw.lx[q] * v[c];
                 y_in[c] += fw.lx[q] * v[r];
             }
