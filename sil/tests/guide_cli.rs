@@ -3,19 +3,24 @@
 
 use sil::guide::{GuideOptions, run};
 
+/// One solve of the built-in design (aerodynamic cone, funnel, 10 m landing gate) at
+/// K = 20 into `dir`, with `solver` (`None`: the scenario's).
+fn k20(dir: &std::path::Path, solver: Option<sil::fly_cmd::SolverChoice>) -> GuideOptions {
+    GuideOptions {
+        scenario: None,
+        overrides: vec!["guidance.nodes=20".into()],
+        json: false,
+        out: dir.to_path_buf(),
+        bench: false,
+        bench_runs: 1,
+        solver,
+    }
+}
+
 #[test]
 fn guide_writes_trajectory_and_summary() {
     let dir = std::env::temp_dir().join(format!("sil-guide-test-{}", std::process::id()));
-    let opts = GuideOptions {
-        scenario: None,
-        // The built-in design (aerodynamic cone, funnel, 10 m landing gate) at K = 20.
-        overrides: vec!["guidance.nodes=20".into()],
-        json: false,
-        out: dir.clone(),
-        bench: false,
-        bench_runs: 1,
-        solver: None,
-    };
+    let opts = k20(&dir, None);
     run(&opts).unwrap();
     let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
@@ -65,16 +70,7 @@ fn both_solvers_plan_the_same_trajectory() {
             solver.map_or("default", |s| s.name()),
             std::process::id()
         ));
-        let opts = GuideOptions {
-            scenario: None,
-            overrides: vec!["guidance.nodes=20".into()],
-            json: false,
-            out: dir.clone(),
-            bench: false,
-            bench_runs: 1,
-            solver,
-        };
-        run(&opts).unwrap();
+        run(&k20(&dir, solver)).unwrap();
         let s: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(dir.join("guide.json")).unwrap())
                 .unwrap();
