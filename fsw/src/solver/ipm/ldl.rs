@@ -443,6 +443,10 @@ pub(crate) fn factor_in_place<X: Idx>(
         // `K[k, k]`, the value the pivot starts from.
         let mut dk = dinv[k];
         let pattern = &li[lp[k] as usize..lp[k + 1] as usize];
+        // `K[c, k]` (0 at a fill position) from row k's slot in each column c, first: the
+        // scatters then subtract from it in the dot form's order. (Adding it when column c
+        // is reached saves this pass, 4 % more per solve, but changed the outcome of two
+        // of 6600 random problems to `NumericalError`: docs/solver.md, part 17.)
         for &c in pattern {
             let c = c.at();
             y[c] = lx[cnext[c] as usize];
@@ -451,6 +455,8 @@ pub(crate) fn factor_in_place<X: Idx>(
             let c = c.at();
             let (a, e) = (cp[c] as usize, cnext[c] as usize);
             let (col, rest) = lx.split_at_mut(e);
+            // `y_c` is final: scatter it down column c's entries so far (rows < k, all in
+            // row k's pattern), then append `L[k, c]` to the column.
             let yc = y[c];
             y[c] = 0.0;
             for (&r, &l) in ci[a..e].iter().zip(&col[a..]) {
