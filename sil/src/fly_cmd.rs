@@ -42,11 +42,12 @@ impl SolverChoice {
 }
 
 /// Workspace of the embedded solver in SIL: doubles. Sized for the planner's largest node
-/// count (`fsw::traj::MAX_NODES` = 64), whose guidance SOCP needs 98 852 (`requirement()`;
+/// count (`fsw::traj::MAX_NODES` = 64), whose guidance SOCP needs 95 028 (`requirement()`;
 /// its setup peaks at 61 207), plus 10 %, so every `guidance.nodes` a scenario may set fits.
-/// K = 50 needs 77 082, K = 30 45 982 (the scalar factor takes the KKT values in place in
-/// `L`, and the checked solve's candidate lives in `[dx; dz]`: issue 9 part 12).
-pub const EMBEDDED_F: usize = 108_800;
+/// K = 50 needs 74 098, K = 30 44 198 (the scalar factor takes the KKT values in place in
+/// `L`, and the checked solve's candidate lives in `[dx; dz]`: issue 9 part 12; the Newton
+/// step's `d_s` lives in the right-hand side: part 17).
+pub const EMBEDDED_F: usize = 104_600;
 /// Workspace of the embedded solver in SIL: 32-bit integers. K = 64 guidance needs 71 654
 /// (the ordering and its inverse as `u16`, the value maps, the cone table and the factor's
 /// structure, `L`'s rows and columns since issue 9 part 17; the KKT pattern and the setup's

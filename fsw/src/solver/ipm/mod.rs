@@ -145,10 +145,11 @@ pub const fn workspace_f64_len(
     // `nnz_a` stays in the signature for the family's sake.)
     let _ = nnz_a;
     let scaled = n + m + nnz_p;
-    // (`t1` lives in the KKT-solve scratch, `tx` and `P ξ` in `dx`, `t2` in `ds` and the
-    // checked solve's candidate in `[dx; dz]`: never live at the same time as their hosts.)
+    // (`t1` lives in the KKT-solve scratch, `tx` and `P ξ` in `dx`, `t2` in `ds`, the
+    // checked solve's candidate in `[dx; dz]` and the Newton step's `d_s` in `rhs[n..]`:
+    // never live at the same time as their hosts.)
     // 5 dim: `dinv`, `rhs`, the 2-dim KKT-solve scratch and `[x1; z1]`.
-    nnz_kkt + nnz_l + 5 * dim + 3 * n + 8 * m + ncones + scaled
+    nnz_kkt + nnz_l + 5 * dim + 3 * n + 7 * m + ncones + scaled
 }
 
 /// 32-bit integers needed (after setup) by a problem with `nnz_a` entries in `A`, `nnz_p` in
@@ -234,7 +235,6 @@ impl Layout {
             m,             // rz
             m,             // w
             m,             // lam
-            m,             // dsv
             self.ncones,   // eta
             n,             // dsc
             m,             // esc
@@ -285,7 +285,7 @@ impl Layout {
     }
 }
 
-const F_SEGMENTS: usize = 20;
+const F_SEGMENTS: usize = 19;
 
 /// `u32`s of one half of the scalar factor's structure: `dim + 1` pointers (`u32`) and
 /// `nnz(L)` indices (`u16`, two per `u32`). The rows of `L` come first, then its columns.
@@ -335,7 +335,6 @@ struct FWs<'a> {
     rz: &'a mut [f64],
     w: &'a mut [f64],
     lam: &'a mut [f64],
-    dsv: &'a mut [f64],
     eta: &'a mut [f64],
     /// Ruiz column scaling `D` (x = D x̂).
     dsc: &'a mut [f64],
@@ -376,11 +375,10 @@ impl<'a> FWs<'a> {
             rz: take(&mut r, l[12]),
             w: take(&mut r, l[13]),
             lam: take(&mut r, l[14]),
-            dsv: take(&mut r, l[15]),
-            eta: take(&mut r, l[16]),
-            dsc: take(&mut r, l[17]),
-            esc: take(&mut r, l[18]),
-            sp: take(&mut r, l[19]),
+            eta: take(&mut r, l[15]),
+            dsc: take(&mut r, l[16]),
+            esc: take(&mut r, l[17]),
+            sp: take(&mut r, l[18]),
         }
     }
 
@@ -1851,8 +1849,8 @@ impl State<'_, '_> {
         None
     }
 
-    /// Solves the Newton system for right-hand sides `(d_x = rx·η, d_z = rz·η, d_s = dsv,
-    /// d_τ, d_κ)`; writes `dx, dz, ds` and returns `(dτ, dκ)`.
+    /// Solves the Newton system for right-hand sides `(d_x = rx·η, d_z = rz·η, d_s, d_τ,
+    /// d_κ)`, with `d_s` in `rhs[n..]`; writes `dx, dz, ds` and returns `(dτ, dκ)`.
     #[allow(clippy::too_many_arguments)]
     fn newton(
         &self,
@@ -1873,7 +1871,8 @@ impl State<'_, '_> {
     }
 
     /// The Newton step's KKT right-hand side into `fw.rhs` (and `t1 = λ \ d_s`,
-    /// `t2 = W t1`). `t2` is kept in `ds` until [`Self::newton_finish`] turns it into the
+    /// `t2 = W t1`), from `d_s` in `rhs[n..]`, which it overwrites (issue 9 part 17: `d_s`
+    /// has no vector of its own). `t2` is kept in `ds` until [`Self::newton_finish`] turns it into the
     /// step's `ds`: nothing reads the previous `ds` after the step length and the
     /// corrector's right-hand side, so it needs no vector of its own.
     fn newton_rhs(&self, fw: &mut FWs<'_>, iw: &IWs<'_>, eta_r: f64) {
@@ -1881,7 +1880,7 @@ impl State<'_, '_> {
         // t1 = λ \ d_s ; t2 = W t1 (into ds).
         for (k, c) in self.cones(iw.cones).enumerate() {
             let t1 = FWs::t1(fw.kb, m);
-            cones::inv_circ(&c, fw.lam, fw.dsv, t1);
+            cones::inv_circ(&c, fw.lam, &fw.rhs[n..], t1);
             let e = fw.eta[k];
             cones::w_mul(&c, fw.w, e, t1, fw.ds, false);
         }
@@ -2112,7 +2111,7 @@ impl State<'_, '_> {
             self.put_neg_sc(x1);
             self.put_sb(z1);
             for c in self.cones(iw.cones) {
-                cones::circ(&c, fw.lam, fw.lam, fw.dsv);
+                cones::circ(&c, fw.lam, fw.lam, &mut fw.rhs[n..]);
             }
             self.newton_rhs(fw, iw, 1.0);
             if !self.kkt_solve2(fw, iw, li, self.unsure()) {
@@ -2135,15 +2134,18 @@ impl State<'_, '_> {
                 let (t1, t2) = FWs::t12(fw.kb, m);
                 cones::w_mul(&c, fw.w, e, fw.ds, t1, true);
                 cones::w_mul(&c, fw.w, e, &fw.dxz[n..], t2, false);
-                // t1 ∘ t2 into ds (ds is free now), then assemble. `dsv` still holds the
-                // affine step's λ∘λ (nothing since has written it).
+                // t1 ∘ t2 into ds (ds is free now), then assemble `d_s` in `rhs[n..]`, which
+                // is free since the affine step's KKT solution was used: λ∘λ again (the
+                // affine right-hand side that held it was overwritten by its solution).
                 cones::circ(&c, t1, t2, fw.ds);
+                let dsv = &mut fw.rhs[n..];
+                cones::circ(&c, fw.lam, fw.lam, dsv);
                 for i in c.rows() {
-                    fw.dsv[i] += corr * fw.ds[i];
+                    dsv[i] += corr * fw.ds[i];
                 }
-                cones::add_identity(&c, -sigma * mu, fw.dsv);
+                cones::add_identity(&c, -sigma * mu, dsv);
                 if c.kind == Kind::Zero {
-                    fw.dsv[c.rows()].fill(0.0);
+                    dsv[c.rows()].fill(0.0);
                 }
             }
             let d_kappa = tau * kappa + corr * dtau_a * dkappa_a - sigma * mu;
