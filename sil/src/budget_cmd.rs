@@ -421,19 +421,18 @@ pub fn measure() -> anyhow::Result<BudgetReport> {
     put("bus_receiver", size_of::<fsw::bus::Receiver>());
 
     let mut comparisons = Vec::new();
-    // The solver workspace the nominal guidance problem needs (one cold call) at K = 30 (the
-    // default), K = 50 (issue 9 reports both) and the planner's largest node count, which the
-    // SIL workspace is sized for.
-    for (key, nodes) in [
-        ("solver_workspace_needed_k30", 30),
-        ("solver_workspace_needed_k50", 50),
-        ("solver_workspace_needed_k64", fsw::traj::MAX_NODES),
-    ] {
+    // The solver workspace the nominal guidance problem needs at K = 30 (the default) and
+    // K = 50 (issue 9 reports both), from one cold call with the solver comparison, and at the
+    // planner's largest node count, which the SIL workspace is sized for, from the sweep over
+    // node counts (a setup gives the same figure: `sil/tests/budget_cli.rs` holds the sweep
+    // to the two full calls).
+    let by_nodes = workspace_by_nodes()?;
+    for nodes in COMPARED_NODES {
+        let key = format!("solver_workspace_needed_k{nodes}");
         let sc = load_scenario(None, &[format!("guidance.nodes={nodes}")])?;
         let flight = from_scenario(&sc)?;
         let settings = flight.guidance;
         let state = sc.initial_state();
-        let compared = COMPARED_NODES.contains(&nodes);
         let (needed, comparison) = std::thread::scope(|scope| {
             std::thread::Builder::new()
                 .stack_size(256 << 20)
@@ -441,10 +440,6 @@ pub fn measure() -> anyhow::Result<BudgetReport> {
                     let mut planner = Box::new(Scvx::new(settings));
                     let mut solver = Box::new(EmbeddedSolver::new());
                     let mut out = Trajectory::new();
-                    if !compared {
-                        let _ = planner.plan(&state, solver.as_mut(), &mut out);
-                        return (solver.requirement().bytes(), None);
-                    }
                     let solver_settings = solver.settings;
                     let mut paired = Paired {
                         embedded: solver.as_mut(),
@@ -467,8 +462,18 @@ pub fn measure() -> anyhow::Result<BudgetReport> {
         if needed == 0 {
             anyhow::bail!("{key}: the K = {nodes} guidance call set up no solver workspace");
         }
-        memory.insert(key.into(), needed as u64);
+        memory.insert(key, needed as u64);
     }
+    let largest = by_nodes
+        .iter()
+        .find(|r| r.nodes == fsw::traj::MAX_NODES)
+        .ok_or_else(|| {
+            anyhow::anyhow!("the workspace sweep has no K = {}", fsw::traj::MAX_NODES)
+        })?;
+    memory.insert(
+        format!("solver_workspace_needed_k{}", fsw::traj::MAX_NODES),
+        largest.bytes as u64,
+    );
 
     // Timing: the nominal flight with the host clock as the cycle counter.
     let timed = load_scenario(None, &["sim.host_cycle_counter=true".into()])?;
@@ -489,7 +494,7 @@ pub fn measure() -> anyhow::Result<BudgetReport> {
         timing_ms: timing,
         cycle_slips: core::array::from_fn(|k| t.rate_groups[k].slips),
         solver_comparison: comparisons,
-        solver_workspace_by_nodes: workspace_by_nodes()?,
+        solver_workspace_by_nodes: by_nodes,
         exceeded: Vec::new(),
     })
 }

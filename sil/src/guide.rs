@@ -218,10 +218,10 @@ fn solve_once(
     let name = scenario.name.clone();
     with_big_stack(move || {
         let mut planner = Box::new(Scvx::new(settings));
-        let backend = match choice {
-            SolverChoice::Embedded => Backend::Embedded(Box::new(EmbeddedSolver::new())),
-            SolverChoice::Clarabel => Backend::new(false),
-        };
+        let backend = Backend::new(match choice {
+            SolverChoice::Embedded => BackendKind::Embedded,
+            SolverChoice::Clarabel => BackendKind::ClarabelFresh,
+        });
         let (mut solver, solve_times) = TimedSolver::new(backend);
         let mut traj = Trajectory::new();
         let t0 = Instant::now();
@@ -485,12 +485,7 @@ fn bench_backend(
             };
             for _ in 0..runs {
                 let mut planner = Box::new(Scvx::new(settings));
-                let backend = match kind {
-                    BackendKind::Embedded => Backend::Embedded(Box::new(EmbeddedSolver::new())),
-                    BackendKind::ClarabelFresh => Backend::new(false),
-                    BackendKind::ClarabelReusing => Backend::new(true),
-                };
-                let (mut solver, solve_times) = TimedSolver::new(backend);
+                let (mut solver, solve_times) = TimedSolver::new(Backend::new(kind));
                 let mut traj = Trajectory::new();
                 let c0 = thread_cpu_ns();
                 let t0 = Instant::now();
@@ -568,11 +563,15 @@ enum Backend {
 }
 
 impl Backend {
-    fn new(reuse: bool) -> Self {
-        if reuse {
-            Backend::Reusing(Box::new(ReusingClarabel::new(SolverSettings::default())))
-        } else {
-            Backend::Fresh(ClarabelSolver::new(SolverSettings::default()))
+    fn new(kind: BackendKind) -> Self {
+        match kind {
+            BackendKind::Embedded => Backend::Embedded(Box::new(EmbeddedSolver::new())),
+            BackendKind::ClarabelFresh => {
+                Backend::Fresh(ClarabelSolver::new(SolverSettings::default()))
+            }
+            BackendKind::ClarabelReusing => {
+                Backend::Reusing(Box::new(ReusingClarabel::new(SolverSettings::default())))
+            }
         }
     }
 }

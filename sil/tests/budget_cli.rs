@@ -46,8 +46,9 @@ fn committed_budgets_hold_and_a_tight_limit_fails() {
     }
 
     // The workspace at every node count the planner accepts, from setups alone: one row per
-    // K in order, the planner's sizes, growing with K, and at K = 30, 50 and 64 exactly the
-    // need of the full guidance calls above (the workspace depends on the pattern only).
+    // K in order, the planner's sizes, growing with K, and at K = 30 and 50 exactly the need
+    // of the full guidance calls above (the workspace depends on the pattern only; the K = 64
+    // item is taken from this sweep).
     let rows = report["solver_workspace_by_nodes"].as_array().unwrap();
     let ks: Vec<u64> = rows.iter().map(|r| r["nodes"].as_u64().unwrap()).collect();
     assert_eq!(ks, (5..=64).collect::<Vec<u64>>());
@@ -72,7 +73,6 @@ fn committed_budgets_hold_and_a_tight_limit_fails() {
         if let Some(key) = match k {
             30 => Some("solver_workspace_needed_k30"),
             50 => Some("solver_workspace_needed_k50"),
-            64 => Some("solver_workspace_needed_k64"),
             _ => None,
         } {
             assert_eq!(
