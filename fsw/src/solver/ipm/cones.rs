@@ -311,14 +311,30 @@ pub(crate) fn step_length(c: &ConeSpan, u: &[f64], d: &[f64], alpha_max: f64) ->
     match c.kind {
         Kind::Zero => {}
         Kind::Nonneg => {
-            // Select instead of branch (the sign of d is data-dependent, so the branch
-            // mispredicts); min(α, +∞) = α, so the result is the same.
+            // Only the rows that leave the orthant within the current α shorten it; the
+            // test is a multiply-add, the division is taken on those rows only (few, and α
+            // only falls, so the branch is predictable).
             for (&ui, &di) in u.iter().zip(d) {
-                let r = if di < 0.0 { -ui / di } else { f64::INFINITY };
-                alpha = alpha.min(r);
+                if ui + alpha * di < 0.0 {
+                    alpha = alpha.min(-ui / di);
+                }
             }
         }
         Kind::Soc => {
+            // The steps that stay in the cone form an interval [0, α*] (`u` is interior and
+            // the cone convex), so a cone that holds `u + α d` does not shorten the step: one
+            // pass, no square root or division. Most cones of a guidance SOCP do not block.
+            if let Some((&u0, u1)) = u.split_first() {
+                let w0 = u0 + alpha * d[0];
+                let mut w1 = 0.0;
+                for (&ui, &di) in u1.iter().zip(&d[1..]) {
+                    let wi = ui + alpha * di;
+                    w1 += wi * wi;
+                }
+                if w0 >= 0.0 && w0 * w0 - w1 >= 0.0 {
+                    return alpha.max(0.0);
+                }
+            }
             // f(α) = a α² + b α + c ≥ 0 with c > 0; also keep u₀ + α d₀ ≥ 0.
             let a = soc_residual(d);
             let b = 2.0 * (u[0] * d[0] - dot(&u[1..], &d[1..]));
@@ -429,5 +445,71 @@ mod tests {
         assert_eq!(step_length(&c, &u, &d_in, 10.0), 10.0);
         let d_out = [-1.0, 0.0, 0.0];
         assert!((step_length(&c, &u, &d_out, 10.0) - 1.0).abs() < 1e-12);
+    }
+
+    /// The largest `α ≤ α_max` with `u + α d` in the cone, by bisection on membership
+    /// alone (independent of the closed forms under test).
+    fn bisect_step(kind: Kind, u: &[f64], d: &[f64], alpha_max: f64) -> f64 {
+        let inside = |a: f64| {
+            let w: std::vec::Vec<f64> = u.iter().zip(d).map(|(x, y)| x + a * y).collect();
+            match kind {
+                Kind::Soc => w[0] >= 0.0 && w[0] * w[0] >= dot(&w[1..], &w[1..]),
+                _ => w.iter().all(|&x| x >= 0.0),
+            }
+        };
+        if inside(alpha_max) {
+            return alpha_max;
+        }
+        let (mut lo, mut hi) = (0.0, alpha_max);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if inside(mid) { lo = mid } else { hi = mid }
+        }
+        lo
+    }
+
+    #[test]
+    fn step_lengths_match_bisection_on_random_directions() {
+        extern crate std;
+        let mut rnd = crate::solver::ipm::testgen::uniform(0x5eed_0001);
+        let (mut blocked, mut free) = (0, 0);
+        for case in 0..2000 {
+            let kind = if case % 2 == 0 {
+                Kind::Soc
+            } else {
+                Kind::Nonneg
+            };
+            let dim = 2 + (rnd() * 10.0) as usize;
+            // An interior point: u₀ above ‖u₁‖ by a random margin (SOC), positive entries.
+            let mut u: std::vec::Vec<f64> = (0..dim).map(|_| 2.0 * rnd() - 1.0).collect();
+            match kind {
+                Kind::Soc => u[0] = libm::sqrt(dot(&u[1..], &u[1..])) + 1e-3 + rnd(),
+                _ => u.iter_mut().for_each(|x| *x = x.abs() + 1e-3),
+            }
+            let scale = [0.1, 1.0, 10.0][case % 3];
+            let d: std::vec::Vec<f64> = (0..dim).map(|_| scale * (2.0 * rnd() - 1.0)).collect();
+            let alpha_max = [1.0, 0.3, 5.0][(case / 3) % 3];
+            let c = ConeSpan {
+                kind,
+                start: 0,
+                dim,
+            };
+            let a = step_length(&c, &u, &d, alpha_max);
+            let want = bisect_step(kind, &u, &d, alpha_max);
+            assert!(
+                (a - want).abs() <= 1e-9 * want.max(1.0),
+                "case {case}: {kind:?} step {a}, bisection {want}, u {u:?}, d {d:?}"
+            );
+            if want < alpha_max {
+                blocked += 1
+            } else {
+                free += 1
+            }
+        }
+        // Both branches (the early return and the boundary) are exercised.
+        assert!(
+            blocked > 300 && free > 300,
+            "blocked {blocked}, free {free}"
+        );
     }
 }

@@ -1388,12 +1388,20 @@ fn equilibrate(p: &ConicProblem<'_>, lay: &Layout, fw: &mut FWs<'_>, iw: &IWs<'_
             }
         }
         for j in 0..n {
-            for k in a.colptr[j]..a.colptr[j + 1] {
-                let i = a.rowval[k];
-                let v = (a.nzval[k] * fw.esc[i] * fw.dsc[j]).abs();
-                dw[j] = dw[j].max(v);
-                ew[i] = ew[i].max(v);
+            // The column's norm in a register (not reloaded after every row's store); the
+            // data are finite (checked at setup), so a compare replaces `f64::max`'s NaN test.
+            let (dj, mut col) = (fw.dsc[j], dw[j]);
+            let (lo, hi) = (a.colptr[j], a.colptr[j + 1]);
+            for (&i, &av) in a.rowval[lo..hi].iter().zip(&a.nzval[lo..hi]) {
+                let v = (av * fw.esc[i] * dj).abs();
+                if v > col {
+                    col = v;
+                }
+                if v > ew[i] {
+                    ew[i] = v;
+                }
             }
+            dw[j] = col;
         }
         for j in 0..n {
             let f = 1.0 / libm::sqrt(limit_scaling(dw[j]));
