@@ -3,7 +3,8 @@
 //! Prints one line per family: problems, how many end `Solved`, the expected status or not,
 //! total iterations, and the non-`Solved` ones by name. A quick way to compare solver
 //! variants before running the test suite.
-//! `cargo run --release -p tools --example robust_check -- [DIR ...]`
+//! `cargo run --release -p tools --example robust_check -- [DIR ...]` (`RLV_ROBUST_EXTRA=1`
+//! adds 6800 problems outside the tests' sample).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 use fsw::solver::ipm::Amalgamation;
 use fsw::solver::{ConicSolver, IpmSolver, SolveInfo, SolveStatus};
@@ -134,6 +135,41 @@ fn main() {
         }
     }
     fams.push(f);
+
+    // `RLV_ROBUST_EXTRA=1`: 6000 further random problems (seeds from 100 000, outside the
+    // tests' sample) and 400 infeasible and 400 unbounded ones (seeds 100 to 499), the
+    // sample docs/solver.md compares solver variants on (about a minute).
+    if std::env::var_os("RLV_ROBUST_EXTRA").is_some() {
+        let mut f = Family::new("random, extra 6000");
+        for kind in 0..3u32 {
+            for seed in 100_000..102_000u64 {
+                let g = problems::random_kkt(1000 * u64::from(kind) + seed, kind);
+                let info = solve(&mut solver, &g.problem);
+                f.add(
+                    format!("kind {kind} seed {seed}"),
+                    &info,
+                    SolveStatus::Solved,
+                );
+            }
+        }
+        fams.push(f);
+        let mut f = Family::new("infeas/unbd, extra 800");
+        for seed in 100..500u64 {
+            let info = solve(&mut solver, &problems::infeasible(seed));
+            f.add(
+                format!("infeasible {seed}"),
+                &info,
+                SolveStatus::PrimalInfeasible,
+            );
+            let info = solve(&mut solver, &problems::unbounded(seed));
+            f.add(
+                format!("unbounded {seed}"),
+                &info,
+                SolveStatus::DualInfeasible,
+            );
+        }
+        fams.push(f);
+    }
 
     for dir in std::env::args().skip(1) {
         let mut files: Vec<_> = walk(std::path::Path::new(&dir));
