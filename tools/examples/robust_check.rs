@@ -62,10 +62,10 @@ impl Family {
     }
 }
 
-/// The seeded random problems of the tests, kinds 0–2, seeds `0..seeds` of each.
-fn random(solver: &mut Big, f: &mut Family, seeds: u64) {
+/// The seeded random problems of the tests (seeds `0..n`), kinds 0–2, `seeds` of each.
+fn random(solver: &mut Big, f: &mut Family, seeds: std::ops::Range<u64>) {
     for kind in 0..3u32 {
-        for seed in 0..seeds {
+        for seed in seeds.clone() {
             let g = problems::random_kkt(1000 * u64::from(kind) + seed, kind);
             let info = solve(solver, &g.problem);
             f.add(
@@ -77,12 +77,30 @@ fn random(solver: &mut Big, f: &mut Family, seeds: u64) {
     }
 }
 
+/// The seeded primal-infeasible and unbounded problems of the tests (seeds `0..40`).
+fn infeasible_unbounded(solver: &mut Big, f: &mut Family, seeds: std::ops::Range<u64>) {
+    for seed in seeds {
+        let info = solve(solver, &problems::infeasible(seed));
+        f.add(
+            format!("infeasible {seed}"),
+            &info,
+            SolveStatus::PrimalInfeasible,
+        );
+        let info = solve(solver, &problems::unbounded(seed));
+        f.add(
+            format!("unbounded {seed}"),
+            &info,
+            SolveStatus::DualInfeasible,
+        );
+    }
+}
+
 fn main() {
     let mut solver = Box::new(Big::new());
     let mut fams = Vec::new();
 
     let mut f = Family::new("random (600)");
-    random(&mut solver, &mut f, 200);
+    random(&mut solver, &mut f, 0..200);
     fams.push(f);
 
     let mut f = Family::new("random, supernodal");
@@ -90,7 +108,7 @@ fn main() {
         min_flop_width: 0.0,
         ..Amalgamation::DEFAULT
     });
-    random(&mut solver, &mut f, 100);
+    random(&mut solver, &mut f, 0..100);
     for k in [10usize, 30] {
         let info = solve(&mut solver, &problems::powered_descent(k, 1));
         f.add(format!("PD K = {k}"), &info, SolveStatus::Solved);
@@ -101,20 +119,7 @@ fn main() {
     fams.push(f);
 
     let mut f = Family::new("infeasible/unbounded");
-    for seed in 0..40u64 {
-        let info = solve(&mut solver, &problems::infeasible(seed));
-        f.add(
-            format!("infeasible {seed}"),
-            &info,
-            SolveStatus::PrimalInfeasible,
-        );
-        let info = solve(&mut solver, &problems::unbounded(seed));
-        f.add(
-            format!("unbounded {seed}"),
-            &info,
-            SolveStatus::DualInfeasible,
-        );
-    }
+    infeasible_unbounded(&mut solver, &mut f, 0..40);
     fams.push(f);
 
     let mut f = Family::new("powered descent");
@@ -138,36 +143,13 @@ fn main() {
 
     // `RLV_ROBUST_EXTRA=1`: 6000 further random problems (seeds from 100 000, outside the
     // tests' sample) and 400 infeasible and 400 unbounded ones (seeds 100 to 499), the
-    // sample docs/solver.md compares solver variants on (about a minute).
+    // sample docs/solver.md compares solver variants on (a few seconds).
     if std::env::var_os("RLV_ROBUST_EXTRA").is_some() {
         let mut f = Family::new("random, extra 6000");
-        for kind in 0..3u32 {
-            for seed in 100_000..102_000u64 {
-                let g = problems::random_kkt(1000 * u64::from(kind) + seed, kind);
-                let info = solve(&mut solver, &g.problem);
-                f.add(
-                    format!("kind {kind} seed {seed}"),
-                    &info,
-                    SolveStatus::Solved,
-                );
-            }
-        }
+        random(&mut solver, &mut f, 100_000..102_000);
         fams.push(f);
         let mut f = Family::new("infeas/unbd, extra 800");
-        for seed in 100..500u64 {
-            let info = solve(&mut solver, &problems::infeasible(seed));
-            f.add(
-                format!("infeasible {seed}"),
-                &info,
-                SolveStatus::PrimalInfeasible,
-            );
-            let info = solve(&mut solver, &problems::unbounded(seed));
-            f.add(
-                format!("unbounded {seed}"),
-                &info,
-                SolveStatus::DualInfeasible,
-            );
-        }
+        infeasible_unbounded(&mut solver, &mut f, 100..500);
         fams.push(f);
     }
 
