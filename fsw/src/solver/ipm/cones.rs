@@ -324,10 +324,10 @@ pub(crate) fn step_length(c: &ConeSpan, u: &[f64], d: &[f64], alpha_max: f64) ->
             // The steps that stay in the cone form an interval [0, α*] (`u` is interior and
             // the cone convex), so a cone that holds `u + α d` does not shorten the step: one
             // pass, no square root or division. Most cones of a guidance SOCP do not block.
-            if let Some((&u0, u1)) = u.split_first() {
-                let w0 = u0 + alpha * d[0];
+            if let (Some((&u0, u1)), Some((&d0, d1))) = (u.split_first(), d.split_first()) {
+                let w0 = u0 + alpha * d0;
                 let mut w1 = 0.0;
-                for (&ui, &di) in u1.iter().zip(&d[1..]) {
+                for (&ui, &di) in u1.iter().zip(d1) {
                     let wi = ui + alpha * di;
                     w1 += wi * wi;
                 }
