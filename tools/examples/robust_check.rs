@@ -62,7 +62,8 @@ impl Family {
     }
 }
 
-/// The seeded random problems of the tests (seeds `0..n`), kinds 0–2, `seeds` of each.
+/// Seeded random problems of kinds 0–2, the seeds `seeds` of each (the tests' sample is
+/// `0..200`).
 fn random(solver: &mut Big, f: &mut Family, seeds: std::ops::Range<u64>) {
     for kind in 0..3u32 {
         for seed in seeds.clone() {
@@ -77,7 +78,8 @@ fn random(solver: &mut Big, f: &mut Family, seeds: std::ops::Range<u64>) {
     }
 }
 
-/// The seeded primal-infeasible and unbounded problems of the tests (seeds `0..40`).
+/// Seeded primal-infeasible and unbounded problems, one of each per seed in `seeds` (the
+/// tests' sample is `0..40`).
 fn infeasible_unbounded(solver: &mut Big, f: &mut Family, seeds: std::ops::Range<u64>) {
     for seed in seeds {
         let info = solve(solver, &problems::infeasible(seed));

@@ -470,7 +470,6 @@ mod tests {
 
     #[test]
     fn step_lengths_match_bisection_on_random_directions() {
-        extern crate std;
         let mut rnd = crate::solver::ipm::testgen::uniform(0x5eed_0001);
         let (mut blocked, mut free) = (0, 0);
         for case in 0..2000 {
