@@ -100,10 +100,21 @@ const IR_STOP_RATIO: f64 = 5.0;
 /// factorisation's rounding, of norm `ε‖x̃‖∞`, known without a product with `K`. The
 /// solve is accepted when `ε‖x̃‖∞ ≤ IR_ABSTOL + IR_SKIP_REL · ‖b‖∞`, an inexact-Newton
 /// forcing term far below what the predictor needs (on the K = 50 guidance SOCPs 0, 3 and
-/// 7 the ratio is at most 3.3e-8 in every iteration, so these solves never refine). The corrector, whose direction is the step
-/// taken, is always refined as before: skipping it as well fails the unbounded-problem
-/// detection and the Solved status of a powered-descent QP in the tests.
+/// 7 the ratio is at most 3.3e-8 in every iteration, so these solves never refine). The
+/// corrector, whose direction is the step taken, has its own rule, [`IR_FORCING`]: this one
+/// on it fails the unbounded-problem detection and the Solved status of a powered-descent
+/// QP in the tests.
 const IR_SKIP_REL: f64 = 1e-6;
+/// The corrector's solve is not refined while the iterate is still far from the optimum
+/// (the reduced tolerances not met) and the residual the static regularisation leaves,
+/// `ε‖x̃‖∞`, is at most `IR_FORCING` times the smaller of the current residuals `‖r_x‖∞`,
+/// `‖r_z‖∞` (plus [`IR_ABSTOL`]): an inexact-Newton forcing term. The step then solves its
+/// linearisation with a right-hand side off by at most 1 % of the residuals it reduces,
+/// which perturbs the next residuals by at most `α` times that. Near the optimum, after
+/// dynamic regularisation and in the infeasibility tests' regime (which the reduced check
+/// also covers) the solve is refined as before. On the guidance SOCPs 83 % of the
+/// corrector solves skip the refinement (docs/solver.md, "Performance", part 19).
+const IR_FORCING: f64 = 1e-2;
 /// Fraction of the step to the boundary taken by the combined step.
 const MAX_STEP_FRACTION: f64 = 0.99;
 /// Steps shorter than this end the solve (insufficient progress).
@@ -1732,10 +1743,18 @@ impl State<'_, '_> {
     }
 
     /// Solves `K sol = rhs` for `fw.rhs` (original ordering; the solution overwrites it); see
-    /// [`kkt_solve`].
-    fn kkt_solve(&self, fw: &mut FWs<'_>, iw: &IWs<'_>, li: &[u32], checked: bool) -> bool {
+    /// [`kkt_solve`] (`checked`: after dynamic regularisation; `forcing`: the residual an
+    /// unrefined solution may leave).
+    fn kkt_solve(
+        &self,
+        fw: &mut FWs<'_>,
+        iw: &IWs<'_>,
+        li: &[u32],
+        checked: bool,
+        forcing: Option<f64>,
+    ) -> bool {
         let k = Kkt::of(self, [fw.lx, fw.dinv, fw.w, fw.eta], iw, li);
-        kkt_solve(&k, fw.kb, fw.rhs, checked.then_some(&mut *fw.dxz))
+        kkt_solve(&k, fw.kb, fw.rhs, checked.then_some(&mut *fw.dxz), forcing)
     }
 
     /// Solves `K sol = rhs` for the two right-hand sides `fw.rhs` and `fw.xz1` (each
@@ -1744,8 +1763,8 @@ impl State<'_, '_> {
         let k = Kkt::of(self, [fw.lx, fw.dinv, fw.w, fw.eta], iw, li);
         if checked {
             // After dynamic regularisation: the measured rule, one column at a time.
-            kkt_solve(&k, fw.kb, fw.rhs, Some(&mut *fw.dxz))
-                && kkt_solve(&k, fw.kb, fw.xz1, Some(&mut *fw.dxz))
+            kkt_solve(&k, fw.kb, fw.rhs, Some(&mut *fw.dxz), None)
+                && kkt_solve(&k, fw.kb, fw.xz1, Some(&mut *fw.dxz), None)
         } else {
             kkt_solve2(&k, fw.kb, fw.rhs, fw.xz1)
         }
@@ -1870,9 +1889,14 @@ impl State<'_, '_> {
         d_kappa: f64,
         tau: f64,
         kappa: f64,
+        near: bool,
     ) -> Option<(f64, f64)> {
         self.newton_rhs(fw, iw, eta_r);
-        if !self.kkt_solve(fw, iw, li, self.unsure()) {
+        // Far from the optimum the step needs no more accuracy than a fraction of the
+        // residuals it reduces ([`IR_FORCING`]); near it, it is refined.
+        let forcing =
+            (!near).then(|| IR_ABSTOL + IR_FORCING * norm_inf(fw.rx).min(norm_inf(fw.rz)));
+        if !self.kkt_solve(fw, iw, li, self.unsure(), forcing) {
             return None;
         }
         self.newton_finish(fw, iw, d_tau, d_kappa, tau, kappa)
@@ -2102,16 +2126,16 @@ impl State<'_, '_> {
                 status = Some(SolveStatus::NumericalError);
                 break;
             }
-            let guard = self.unsure()
-                && self
-                    .check(
-                        (REDUCED_TOL_GAP, REDUCED_TOL_GAP),
-                        REDUCED_TOL_FEAS,
-                        REDUCED_TOL_INFEAS_ABS,
-                        REDUCED_TOL_INFEAS_REL,
-                        true,
-                    )
-                    .is_some();
+            let near = self
+                .check(
+                    (REDUCED_TOL_GAP, REDUCED_TOL_GAP),
+                    REDUCED_TOL_FEAS,
+                    REDUCED_TOL_INFEAS_ABS,
+                    REDUCED_TOL_INFEAS_REL,
+                    true,
+                )
+                .is_some();
+            let guard = self.unsure() && near;
             let (rp_now, rd_now) = (self.info.res_primal, self.info.res_dual);
             // Constant part K [x1; z1] = [−c; b] and the affine step's solve (d_s = λ∘λ,
             // d_κ = τκ), as one two-column solve.
@@ -2166,6 +2190,7 @@ impl State<'_, '_> {
                 d_kappa,
                 tau,
                 kappa,
+                near,
             ) else {
                 status = Some(SolveStatus::NumericalError);
                 break;
@@ -2451,26 +2476,55 @@ fn kkt_mul(k: &Kkt<'_>, src: &[f64], out: &mut [f64]) {
 /// with one step of iterative refinement against the unregularised matrix, using `kb`
 /// (length ≥ 2 dim) as scratch. Returns false on a non-finite result.
 ///
-/// The residual of the first solution is always measured (one product with K). When the
-/// last factorisation needed no dynamic regularisation (`checked = None`), `L D Lᵀ` is
-/// K with the static ε on its diagonal up to rounding, the correction is expected to
-/// reduce the error and is applied without measuring the corrected residual. After dynamic
-/// regularisation (`checked = Some(candidate)`, a scratch of length ≥ dim for the corrected
-/// solution, `FWs::dxz`) the factor can be far from K, so the corrected
-/// residual is measured and the correction kept only if it reduced the residual
-/// (Clarabel's rule). Measured: a solve with the check costs two products with K, one
-/// without it; the statuses, iteration counts and flights stay those of the checked
-/// version (docs/solver.md).
+/// The residual of the first solution is measured (one product with K) unless `forcing`
+/// allows the unrefined solution: with `forcing = Some(f)` and no dynamic regularisation
+/// (`checked = None`), the factor solves `(K + εS) x̃ = b` up to rounding, so the residual
+/// `b − K x̃ = εS x̃` has norm `ε‖x̃‖∞`, known without a product; a solution with
+/// `ε‖x̃‖∞ ≤ f` is returned as it is ([`IR_FORCING`]). When the residual is measured and
+/// the last factorisation needed no dynamic regularisation, `L D Lᵀ` is K with the static
+/// ε on its diagonal up to rounding, the correction is expected to reduce the error and is
+/// applied without measuring the corrected residual. After dynamic regularisation
+/// (`checked = Some(candidate)`, a scratch of length ≥ dim for the corrected solution,
+/// `FWs::dxz`) the factor can be far from K, so the corrected residual is measured and the
+/// correction kept only if it reduced the residual (Clarabel's rule). Measured: a solve with
+/// the check costs two products with K, one without it; the statuses, iteration counts and
+/// flights stay those of the checked version (docs/solver.md).
 fn kkt_solve(
     k: &Kkt<'_>,
     kb: &mut [f64],
     rhs: &mut [f64],
-    mut checked: Option<&mut [f64]>,
+    checked: Option<&mut [f64]>,
+    forcing: Option<f64>,
 ) -> bool {
     let dim = k.dim.min(rhs.len()).min(kb.len() / 2);
     let (px, rest) = kb.split_at_mut(dim);
     let pr = &mut rest[..dim];
     k.solve_perm(rhs, px);
+    let accept = match (&checked, forcing) {
+        (None, Some(f)) => k.reg * norm_inf(px) <= f,
+        _ => false,
+    };
+    if !accept {
+        refine(k, px, pr, rhs, checked);
+    }
+    for (&pk, &x) in k.perm[..dim].iter().zip(px.iter()) {
+        if let Some(r) = rhs.get_mut(pk as usize) {
+            *r = x;
+        }
+    }
+    rhs.iter().all(|v| v.is_finite())
+}
+
+/// The refinement of [`kkt_solve`]: `px` (permuted order) solves `K px = P rhs` better on
+/// return; `pr` (length `dim`) is scratch, `checked` as there.
+fn refine(
+    k: &Kkt<'_>,
+    px: &mut [f64],
+    pr: &mut [f64],
+    rhs: &[f64],
+    mut checked: Option<&mut [f64]>,
+) {
+    let dim = px.len();
     let normb = norm_inf(rhs);
     let tol = IR_ABSTOL + IR_RELTOL * normb;
     let residual = |src: &[f64], pr: &mut [f64], rhs: &[f64]| -> f64 {
@@ -2511,12 +2565,6 @@ fn kkt_solve(
         }
         px.copy_from_slice(pe);
     }
-    for (&pk, &x) in k.perm[..dim].iter().zip(px.iter()) {
-        if let Some(r) = rhs.get_mut(pk as usize) {
-            *r = x;
-        }
-    }
-    rhs.iter().all(|v| v.is_finite())
 }
 
 /// [`kkt_solve`] (unchecked rule) of two right-hand sides `rhs0` and `rhs1` with the same
@@ -2544,8 +2592,8 @@ fn kkt_solve2(k: &Kkt<'_>, kb: &mut [f64], rhs0: &mut [f64], rhs1: &mut [f64]) -
         return rhs0.iter().chain(rhs1.iter()).all(|v| v.is_finite());
     }
     // Both columns, each with its refinement (both solved whatever the first one gives).
-    let ok0 = kkt_solve(k, kb, rhs0, None);
-    let ok1 = kkt_solve(k, kb, rhs1, None);
+    let ok0 = kkt_solve(k, kb, rhs0, None, None);
+    let ok1 = kkt_solve(k, kb, rhs1, None, None);
     ok0 && ok1
 }
 
