@@ -3,8 +3,8 @@
 //! Prints one line per family: problems, how many end `Solved`, the expected status or not,
 //! total iterations, and the non-`Solved` ones by name. A quick way to compare solver
 //! variants before running the test suite.
-//! `cargo run --release -p tools --example robust_check -- [DIR ...]` (`RLV_ROBUST_EXTRA=1`
-//! adds 6800 problems outside the tests' sample).
+//! `cargo run --release -p tools --example robust_check -- [DIR ...]` (`RLV_ROBUST_EXTRA=N`,
+//! N from 1 to 100, adds N × 6800 problems outside the tests' sample).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 use fsw::solver::ipm::Amalgamation;
 use fsw::solver::{ConicSolver, IpmSolver, SolveInfo, SolveStatus};
@@ -143,15 +143,25 @@ fn main() {
     }
     fams.push(f);
 
-    // `RLV_ROBUST_EXTRA=1`: 6000 further random problems (seeds from 100 000, outside the
-    // tests' sample) and 400 infeasible and 400 unbounded ones (seeds 100 to 499), the
-    // sample docs/solver.md compares solver variants on (a few seconds).
-    if std::env::var_os("RLV_ROBUST_EXTRA").is_some() {
-        let mut f = Family::new("random, extra 6000");
-        random(&mut solver, &mut f, 100_000..102_000);
+    // `RLV_ROBUST_EXTRA=N` (N = 1 to 100): N × 6000 further random problems (seeds from
+    // 100 000, outside the tests' sample) and N × 400 infeasible and N × 400 unbounded ones
+    // (seeds from 100), the sample docs/solver.md compares solver variants on (about 2.6 s
+    // per unit of N).
+    if let Some(v) = std::env::var_os("RLV_ROBUST_EXTRA") {
+        let scale = match v.to_str().and_then(|t| t.parse::<u64>().ok()) {
+            Some(k @ 1..=100) => k,
+            _ => {
+                eprintln!(
+                    "robust_check: RLV_ROBUST_EXTRA must be an integer from 1 to 100, got {v:?}"
+                );
+                std::process::exit(2);
+            }
+        };
+        let mut f = Family::new(&format!("random, extra {}", 6000 * scale));
+        random(&mut solver, &mut f, 100_000..100_000 + 2000 * scale);
         fams.push(f);
-        let mut f = Family::new("infeas/unbd, extra 800");
-        infeasible_unbounded(&mut solver, &mut f, 100..500);
+        let mut f = Family::new(&format!("infeas/unbd, extra {}", 800 * scale));
+        infeasible_unbounded(&mut solver, &mut f, 100..100 + 400 * scale);
         fams.push(f);
     }
 
