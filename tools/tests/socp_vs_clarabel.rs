@@ -173,7 +173,8 @@ fn random_feasible_problems_match_clarabel_and_known_optimum() {
     // `AlmostSolved` (reduced tolerances after a stall) still has to match the objective and
     // the solution above; it is tolerated on at most 2 of the 600 (measured: 0, with and
     // without part 11's closed-form cone blocks; the part 10 ordering without its narrowed
-    // undo rule gave 1, kind 1 seed 112).
+    // undo rule gave 1, kind 1 seed 112, and so does part 19's unrefined corrector, whose
+    // rounding decides that knife-edge end the other way: docs/solver.md, part 19).
     assert!(almost.len() <= 2, "AlmostSolved: {almost:?}");
     println!(
         "iterations: embedded {iters_e}, clarabel {iters_c} over 600 problems; {compared_x} solutions compared; embedded AlmostSolved: {almost:?}"
