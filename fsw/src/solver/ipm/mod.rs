@@ -1877,7 +1877,8 @@ impl State<'_, '_> {
     }
 
     /// Solves the Newton system for right-hand sides `(d_x = rx·η, d_z = rz·η, d_s, d_τ,
-    /// d_κ)`, with `d_s` in `rhs[n..]`; writes `dx, dz, ds` and returns `(dτ, dκ)`.
+    /// d_κ)`, with `d_s` in `rhs[n..]`; writes `dx, dz, ds` and returns `(dτ, dκ)`. `near`:
+    /// the iterate meets the reduced tolerances, so the KKT solve is refined ([`IR_FORCING`]).
     #[allow(clippy::too_many_arguments)]
     fn newton(
         &self,
