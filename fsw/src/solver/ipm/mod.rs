@@ -111,8 +111,8 @@ const IR_SKIP_REL: f64 = 1e-6;
 /// `‖r_z‖∞` (plus [`IR_ABSTOL`]): an inexact-Newton forcing term. The step then solves its
 /// linearisation with a right-hand side off by at most 1 % of the residuals it reduces,
 /// which perturbs the next residuals by at most `α` times that. Near the optimum, after
-/// dynamic regularisation and in the infeasibility tests' regime (which the reduced check
-/// also covers) the solve is refined as before. On the guidance SOCPs 83 % of the
+/// dynamic regularisation, and once an iterate passes the reduced infeasibility tests (the
+/// same reduced check) the solve is refined as before. On the guidance SOCPs 83 % of the
 /// corrector solves skip the refinement (docs/solver.md, "Performance", part 19).
 const IR_FORCING: f64 = 1e-2;
 /// Fraction of the step to the boundary taken by the combined step.
