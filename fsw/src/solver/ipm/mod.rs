@@ -667,7 +667,7 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
         let ffix = lay.f64_total();
         let ifix = lay.fixed_u32();
         // Scratch: original KKT pattern (dim + 1 + nnz_k), then A by rows (m + 1 + nnz_a) or
-        // the ordering (4 dim + pool ≥ 2 nnz_k + 2 dim) or the permutation map (nnz_k), the
+        // the ordering (6 dim + pool ≥ 2 nnz_k + 2 dim) or the permutation map (nnz_k), the
         // permuted KKT pattern (dim + 1 + nnz_k) and the analysis' arrays (8 dim + 1). It
         // lives in the float buffer, which holds nothing between solves (every solve loads
         // its data, scaling and iterates afresh), two u32 per f64.
@@ -678,7 +678,7 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
         let scratch_min = dim
             + 1
             + lay.nnz_k
-            + (6 * dim + order::blocks(dim) + 2 * lay.nnz_k)
+            + (6 * dim + order::extra(dim) + 2 * lay.nnz_k)
                 .max(2 * lay.m + 1 + 2 * lay.nnz_a)
                 .max(2 * lay.nnz_k + 9 * dim + 2);
         let fmin = ffix.max(scratch_min.div_ceil(2));

@@ -8,16 +8,26 @@
 //! in `L` and 16 % fewer multiply-adds than the lowest, and a factorisation that stays
 //! accurate to the end where the lowest index left 21 large-K SOCPs `AlmostSolved`;
 //! `docs/solver.md`, "Robustness at large K".)
-//! The node of minimum degree is found from the minima of blocks of 64 consecutive nodes;
-//! only blocks whose degrees changed are rescanned, so the selection costs
-//! O(dim/64 + changed blocks · 64) per step instead of O(dim) and picks the same node.
-//! The clique updates cost O(Σ deg²) over the elimination, which for the KKT systems of
-//! guidance (a few thousand rows, degrees of tens) is a few milliseconds, paid once at setup.
+//! The node of minimum degree is found by a tournament tree over the nodes' (degree, index)
+//! keys, O(log dim) per changed degree. A node whose list would need as many words as a
+//! bitset over all nodes is kept as that bitset, so a neighbour's elimination updates it in
+//! O(that neighbour's degree) instead of O(its own). The clique updates of the list nodes
+//! cost O(Σ deg²) over the elimination. On the guidance KKT systems the whole ordering takes
+//! about 2 ms at K = 50 (4171 nodes), paid once per pattern. (Issue 9 part 20 brought the
+//! tree and the bitsets in, which left the ordering unchanged and halved the setup: the
+//! time-dilation variable σ is adjacent to most of the trajectory, and rescanning its list
+//! and the selection blocks of 64 nodes had been most of the work; `docs/solver.md`.)
 
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 const LIVE: u32 = 0x8000_0000;
 const DEAD: u32 = 0x4000_0000;
+/// Header flag of a block that holds its node's neighbours as a bitset of `⌈dim/32⌉` words
+/// rather than a list: a node whose list would need a block at least that large (the
+/// time-dilation variable σ of guidance, adjacent to most of the trajectory) is then updated
+/// in O(|N(p)|) per eliminated neighbour p instead of O(its degree). Node sets, hence the
+/// degrees and the ordering, are the same either way.
+const DENSE: u32 = 0x2000_0000;
 
 /// Why the ordering failed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -29,7 +39,7 @@ pub(crate) enum OrderError {
 /// Computes a minimum-degree permutation of the symmetric pattern given by its upper
 /// triangle in CSC (`colptr`, `rowidx`, dimension `dim`; diagonal entries are ignored).
 ///
-/// `perm[k]` receives the original index eliminated k-th. `work` needs `4·dim + blocks(dim)`
+/// `perm[k]` receives the original index eliminated k-th. `work` needs `4·dim + extra(dim)`
 /// entries plus the adjacency pool (at least `2·nnz + 2·dim`; more avoids compactions and absorbs fill).
 /// Returns the number of `work` entries used at the peak (a pool of that size suffices).
 pub(crate) fn min_degree<X: super::ldl::Idx>(
@@ -43,8 +53,7 @@ pub(crate) fn min_degree<X: super::ldl::Idx>(
         return Ok(0);
     }
     let nnz = colptr[dim] as usize;
-    let nblk = blocks(dim);
-    let fixed = 4 * dim + nblk;
+    let fixed = 4 * dim + extra(dim);
     let min_pool = 2 * nnz + 2 * dim + fixed;
     if work.len() < min_pool {
         return Err(OrderError::PoolTooSmall(min_pool));
@@ -53,10 +62,8 @@ pub(crate) fn min_degree<X: super::ldl::Idx>(
     let (len, rest) = rest.split_at_mut(dim);
     let (mark, rest) = rest.split_at_mut(dim);
     let (scratch, rest) = rest.split_at_mut(dim);
-    // Minimum-degree node of each block of `BLOCK` consecutive nodes (`DIRTY` when it must
-    // be recomputed), so the selection scans block minima instead of every node.
-    let (blkmin, pool) = rest.split_at_mut(nblk);
-    blkmin.fill(DIRTY);
+    // The tournament tree that selects the next node (see `Tree`).
+    let (tree, pool) = rest.split_at_mut(extra(dim));
 
     // Degrees (off-diagonal, both directions).
     len.fill(0);
@@ -106,67 +113,85 @@ pub(crate) fn min_degree<X: super::ldl::Idx>(
         len[v] = k as u32;
     }
     mark.fill(u32::MAX);
+    // Lists whose block holds a bitset of every node become bitsets now (see `DENSE`).
+    let words = dim.div_ceil(32);
+    for v in 0..dim {
+        let h = head[v] as usize;
+        if pool[h - 1] as usize >= words {
+            let l = len[v] as usize;
+            scratch[..l].copy_from_slice(&pool[h..h + l]);
+            to_bitset(pool, h, words, v, &scratch[..l]);
+        }
+    }
     let mut stamp: u32 = 0;
     // Pool entries held by live blocks, and its peak plus the largest block requested: a
     // pool of that size suffices (compaction reclaims everything else).
     let mut live = end;
     let mut high = end;
-    const ELIMINATED: u32 = u32::MAX;
+    Tree::build(dim, tree, len);
 
     for step in 0..dim {
-        // Pick the live node of minimum degree (highest index on ties): blocks in index
-        // order, `<=` comparisons, so the choice equals a scan over all nodes.
-        let mut p = usize::MAX;
-        let mut best = u32::MAX;
-        for b in 0..nblk {
-            if blkmin[b] & DIRTY != 0 {
-                let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(dim));
-                let (mut bp, mut bb) = (NO_NODE, u32::MAX);
-                for v in lo..hi {
-                    if head[v] != ELIMINATED && len[v] <= bb {
-                        bb = len[v];
-                        bp = v as u32;
-                    }
-                }
-                blkmin[b] = bp;
-            }
-            let v = blkmin[b];
-            if v != NO_NODE && len[v as usize] <= best {
-                best = len[v as usize];
-                p = v as usize;
-            }
-        }
-        if p == usize::MAX {
-            break;
-        }
-        blkmin[p / BLOCK] |= DIRTY;
+        // The live node of minimum degree, highest index on ties.
+        let p = match Tree::first(dim, tree) {
+            Some(p) => p,
+            None => break,
+        };
         perm[step] = X::of(p);
         let ph = head[p] as usize;
         let plen = len[p] as usize;
-        // Free p's block.
+        // Copy N(p) to scratch (p's block may move during compaction), then free the block.
+        if pool[ph - 2] & DENSE != 0 {
+            let mut t = 0usize;
+            for (w, &bits) in pool[ph..ph + words].iter().enumerate() {
+                let mut b = bits;
+                while b != 0 && t < plen {
+                    scratch[t] = 32 * w as u32 + b.trailing_zeros();
+                    b &= b - 1;
+                    t += 1;
+                }
+            }
+        } else {
+            scratch[..plen].copy_from_slice(&pool[ph..ph + plen]);
+        }
         pool[ph - 2] = DEAD;
         live -= 2 + pool[ph - 1] as usize;
         head[p] = ELIMINATED;
-        // Copy N(p) to scratch (p's block may move during compaction).
-        scratch[..plen].copy_from_slice(&pool[ph..ph + plen]);
+        Tree::set(p, u32::MAX, dim, tree);
         for t in 0..plen {
             let u = scratch[t] as usize;
+            // New adjacency of u: adj(u) \ {p} ∪ N(p) \ {u}.
+            let uh = head[u] as usize;
+            if pool[uh - 2] & DENSE != 0 {
+                let bits = &mut pool[uh..uh + words];
+                let mut deg = (len[u] as usize).saturating_sub(1);
+                bits[p / 32] &= !(1 << (p % 32));
+                for &v in &scratch[..plen] {
+                    let v = v as usize;
+                    let bit = 1u32 << (v % 32);
+                    if v != u && bits[v / 32] & bit == 0 {
+                        bits[v / 32] |= bit;
+                        deg += 1;
+                    }
+                }
+                len[u] = deg as u32;
+                Tree::set(u, Tree::key(u, len[u]), dim, tree);
+                continue;
+            }
             stamp = stamp.wrapping_add(1);
             if stamp == u32::MAX {
                 mark.fill(0);
                 stamp = 1;
             }
-            // New list of u: adj(u) \ {p} ∪ N(p) \ {u}.
-            let uh = head[u] as usize;
-            let ulen = len[u] as usize;
-            let mut k = 0usize;
-            // Count first to know the size.
+            // One pass over u's list: mark its entries and drop p, in place.
             mark[p] = stamp;
             mark[u] = stamp;
+            let ulen = len[u] as usize;
+            let mut k = 0usize;
             for r in 0..ulen {
-                let v = pool[uh + r] as usize;
-                if mark[v] != stamp {
-                    mark[v] = stamp;
+                let v = pool[uh + r];
+                if mark[v as usize] != stamp {
+                    mark[v as usize] = stamp;
+                    pool[uh + k] = v;
                     k += 1;
                 }
             }
@@ -177,44 +202,52 @@ pub(crate) fn min_degree<X: super::ldl::Idx>(
                 }
             }
             let newlen = k + extra;
+            len[u] = newlen as u32;
+            Tree::set(u, Tree::key(u, len[u]), dim, tree);
             let cap = pool[uh - 1] as usize;
             let dest = if newlen <= cap {
-                // In place: compact the existing entries, then append.
-                let mut w = 0usize;
-                for r in 0..ulen {
-                    let v = pool[uh + r];
-                    if v as usize != p {
-                        pool[uh + w] = v;
-                        w += 1;
-                    }
-                }
                 uh
             } else {
-                let want = newlen + newlen / 2 + 2;
+                // A new block: a list with room to grow, or a bitset when that is no larger.
+                let list_want = newlen + newlen / 2 + 2;
+                let dense = list_want >= words + 2;
+                let want = if dense { words + 2 } else { list_want };
                 if end + want > pool.len() {
                     end = compact(pool, end, head);
                     if end + want > pool.len() {
-                        return Err(OrderError::PoolTooSmall(4 * dim + end + want));
+                        return Err(OrderError::PoolTooSmall(fixed + end + want));
                     }
                 }
                 let uh = head[u] as usize; // may have moved in compaction
                 let nh = end + 2;
-                pool[end] = LIVE | u as u32;
-                pool[end + 1] = (want - 2) as u32;
-                let mut w = 0usize;
-                for r in 0..ulen {
-                    let v = pool[uh + r];
-                    if v as usize != p {
-                        pool[nh + w] = v;
-                        w += 1;
-                    }
-                }
                 pool[uh - 2] = DEAD;
                 live -= 2 + pool[uh - 1] as usize;
-                head[u] = nh as u32;
                 end += want;
                 live += want;
                 high = high.max(live + want);
+                head[u] = nh as u32;
+                if dense {
+                    // The kept entries (still in the old block, before `end`), then the
+                    // clique's new ones, as bits.
+                    pool[nh - 2] = LIVE | DENSE | u as u32;
+                    pool[nh - 1] = words as u32;
+                    pool[nh..nh + words].fill(0);
+                    for r in 0..k {
+                        let v = pool[uh + r] as usize;
+                        pool[nh + v / 32] |= 1 << (v % 32);
+                    }
+                    for &v in &scratch[..plen] {
+                        let v = v as usize;
+                        if mark[v] != stamp {
+                            mark[v] = stamp;
+                            pool[nh + v / 32] |= 1 << (v % 32);
+                        }
+                    }
+                    continue;
+                }
+                pool[nh - 2] = LIVE | u as u32;
+                pool[nh - 1] = (want - 2) as u32;
+                pool.copy_within(uh..uh + k, nh);
                 nh
             };
             // Append the clique entries not yet present.
@@ -226,24 +259,78 @@ pub(crate) fn min_degree<X: super::ldl::Idx>(
                     w += 1;
                 }
             }
-            len[u] = newlen as u32;
-            blkmin[u / BLOCK] |= DIRTY;
         }
     }
     Ok(fixed + high)
 }
 
-/// Nodes per selection block (see `min_degree`).
-const BLOCK: usize = 64;
-/// Block minimum to be recomputed.
-const DIRTY: u32 = 0x8000_0000;
-/// No live node in the block.
-const NO_NODE: u32 = 0x7fff_ffff;
+/// Writes the set `entries` of node `v` as a bitset over `words` words into the block at
+/// `h` (capacity at least `words`), and marks the block's header.
+fn to_bitset(pool: &mut [u32], h: usize, words: usize, v: usize, entries: &[u32]) {
+    pool[h - 2] = LIVE | DENSE | v as u32;
+    pool[h..h + words].fill(0);
+    for &u in entries {
+        let u = u as usize;
+        pool[h + u / 32] |= 1 << (u % 32);
+    }
+}
 
-/// Selection blocks for `dim` nodes (`work` entries beyond `4·dim` that
-/// [`min_degree`] needs).
-pub(crate) const fn blocks(dim: usize) -> usize {
-    dim.div_ceil(BLOCK)
+/// The node-selection structure of [`min_degree`]: a tournament tree over the nodes' keys.
+/// Node `v`'s key is `65536·degree + (65535 − v)` (`u32::MAX` once eliminated; indices and
+/// degrees are below 2¹⁶, `MAX_SIZE`), so the smallest key is the live node of minimum
+/// degree with the highest index among ties. Leaf `v` is tree entry `dim + v`; internal
+/// entry `i` (`1 ≤ i < dim`, children `2i` and `2i + 1`) holds the smaller key of its
+/// children, so entry 1 holds the smallest of all, whatever the tree's shape. A change of one
+/// key updates its path in at most log₂ dim steps, stopping where the minimum does not
+/// change. (It replaced blocks of 64 nodes whose minima were rescanned whenever one of
+/// their nodes changed: issue 9 part 20.)
+struct Tree;
+
+impl Tree {
+    /// The key of a live node of degree `deg`.
+    fn key(v: usize, deg: u32) -> u32 {
+        deg.min(0xffff) << 16 | (0xffff - (v as u32 & 0xffff))
+    }
+
+    /// Fills the leaves from the degrees, then every internal entry.
+    fn build(dim: usize, tree: &mut [u32], len: &[u32]) {
+        for (v, &d) in len.iter().enumerate().take(dim) {
+            tree[dim + v] = Self::key(v, d);
+        }
+        for i in (1..dim).rev() {
+            tree[i] = tree[2 * i].min(tree[2 * i + 1]);
+        }
+    }
+
+    /// The live node of smallest key, if any.
+    fn first(dim: usize, tree: &[u32]) -> Option<usize> {
+        // Entry 1 is the root, or leaf 0 when `dim` is 1.
+        let k = *tree.get(1).filter(|_| dim > 0)?;
+        (k != u32::MAX).then_some(0xffff - (k & 0xffff) as usize)
+    }
+
+    /// Sets node `v`'s key and updates its path towards the root.
+    fn set(v: usize, key: u32, dim: usize, tree: &mut [u32]) {
+        let mut i = dim + v;
+        tree[i] = key;
+        while i > 1 {
+            let up = i / 2;
+            let m = tree[2 * up].min(tree[2 * up + 1]);
+            if tree[up] == m {
+                break;
+            }
+            tree[up] = m;
+            i = up;
+        }
+    }
+}
+
+/// Node eliminated (`head` entry).
+const ELIMINATED: u32 = u32::MAX;
+
+/// Work entries beyond `4·dim` that [`min_degree`] needs: the tournament tree.
+pub(crate) const fn extra(dim: usize) -> usize {
+    2 * dim
 }
 
 /// Moves live blocks to the front of the pool; returns the new end.
@@ -255,7 +342,7 @@ fn compact(pool: &mut [u32], end: usize, head: &mut [u32]) -> usize {
         let cap = pool[read + 1] as usize;
         let size = 2 + cap;
         if hdr & LIVE != 0 {
-            let node = (hdr & !LIVE) as usize;
+            let node = (hdr & !(LIVE | DENSE)) as usize;
             if write != read {
                 pool.copy_within(read..read + size, write);
             }
@@ -271,6 +358,113 @@ fn compact(pool: &mut [u32], end: usize, head: &mut [u32]) -> usize {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+    extern crate std;
+    use std::{vec, vec::Vec};
+
+    /// Minimum degree by the definition: a dense adjacency matrix, the live node of minimum
+    /// degree (highest index on ties) eliminated by joining its neighbours into a clique.
+    fn reference_order(dim: usize, colptr: &[u32], rowidx: &[u32]) -> Vec<u32> {
+        let mut adj = vec![vec![false; dim]; dim];
+        for j in 0..dim {
+            for &i in &rowidx[colptr[j] as usize..colptr[j + 1] as usize] {
+                let i = i as usize;
+                if i != j {
+                    adj[i][j] = true;
+                    adj[j][i] = true;
+                }
+            }
+        }
+        let mut live = vec![true; dim];
+        let mut order = Vec::new();
+        for _ in 0..dim {
+            let deg = |v: usize, adj: &Vec<Vec<bool>>| (0..dim).filter(|&u| adj[v][u]).count();
+            let p = (0..dim)
+                .filter(|&v| live[v])
+                .min_by_key(|&v| (deg(v, &adj), usize::MAX - v))
+                .unwrap();
+            let nb: Vec<usize> = (0..dim).filter(|&u| adj[p][u]).collect();
+            for &a in &nb {
+                adj[a][p] = false;
+                for &b in &nb {
+                    if a != b {
+                        adj[a][b] = true;
+                    }
+                }
+            }
+            adj[p].fill(false);
+            live[p] = false;
+            order.push(p as u32);
+        }
+        order
+    }
+
+    /// A random symmetric pattern (upper CSC) whose first `hubs` nodes are adjacent to a
+    /// fraction `hub_density` of all nodes, the others to a fraction `density`.
+    fn random_pattern(
+        seed: u64,
+        dim: usize,
+        density: f64,
+        hubs: usize,
+        hub_density: f64,
+    ) -> (Vec<u32>, Vec<u32>) {
+        let mut rnd = super::super::testgen::uniform(seed);
+        let (mut colptr, mut rowidx) = (vec![0u32], Vec::new());
+        for j in 0..dim {
+            for i in 0..j {
+                let d = if i < hubs || j < hubs {
+                    hub_density
+                } else {
+                    density
+                };
+                if rnd() < d {
+                    rowidx.push(i as u32);
+                }
+            }
+            rowidx.push(j as u32);
+            colptr.push(rowidx.len() as u32);
+        }
+        (colptr, rowidx)
+    }
+
+    #[test]
+    fn ordering_equals_minimum_degree_by_definition() {
+        // Sizes on both sides of a power of two (the selection tree's shape), sparse graphs
+        // whose fill outgrows the lists' blocks, and hubs whose adjacency is kept as a
+        // bitset from the start or becomes one during the elimination.
+        let cases = [
+            (1, 0.0, 0, 0.0),
+            (2, 1.0, 0, 0.0),
+            (3, 0.5, 0, 0.0),
+            (31, 0.1, 0, 0.0),
+            (64, 0.05, 1, 0.9),
+            (65, 0.03, 2, 0.5),
+            (97, 0.02, 3, 0.3),
+            (128, 0.015, 1, 1.0),
+            (200, 0.01, 4, 0.2),
+            (257, 0.008, 2, 0.6),
+        ];
+        let mut dense_cases = 0;
+        for (seed, &(dim, density, hubs, hub_density)) in cases.iter().enumerate() {
+            for rep in 0..4u64 {
+                let (colptr, rowidx) =
+                    random_pattern(1 + 10 * seed as u64 + rep, dim, density, hubs, hub_density);
+                let nnz = rowidx.len();
+                // The smallest pool allowed, so that blocks are moved and compacted.
+                let mut work = vec![0u32; 4 * dim + extra(dim) + 2 * nnz + 2 * dim];
+                let mut perm = vec![0u32; dim];
+                min_degree(dim, &colptr, &rowidx, &mut perm, &mut work).unwrap();
+                assert_eq!(
+                    perm,
+                    reference_order(dim, &colptr, &rowidx),
+                    "dim {dim}, seed {seed}, rep {rep}"
+                );
+                if hubs > 0 && hub_density * dim as f64 >= dim.div_ceil(32) as f64 {
+                    dense_cases += 1;
+                }
+            }
+        }
+        assert!(dense_cases >= 20, "{dense_cases}");
+    }
 
     #[test]
     fn arrow_matrix_puts_hub_last() {
