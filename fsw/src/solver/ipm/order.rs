@@ -132,7 +132,7 @@ pub(crate) fn min_degree<X: super::ldl::Idx>(
 
     for step in 0..dim {
         // The live node of minimum degree, highest index on ties.
-        let p = match Tree::first(dim, tree) {
+        let p = match Tree::first(tree) {
             Some(p) => p,
             None => break,
         };
@@ -303,9 +303,9 @@ impl Tree {
     }
 
     /// The live node of smallest key, if any.
-    fn first(dim: usize, tree: &[u32]) -> Option<usize> {
+    fn first(tree: &[u32]) -> Option<usize> {
         // Entry 1 is the root, or leaf 0 when `dim` is 1.
-        let k = *tree.get(1).filter(|_| dim > 0)?;
+        let k = *tree.get(1)?;
         (k != u32::MAX).then_some(0xffff - (k & 0xffff) as usize)
     }
 
