@@ -402,7 +402,8 @@ fn soc_row<X: Idx>(
 /// kept (docs/solver.md, "Workspace", part 12).
 ///
 /// Row `k` is the triangular solve `L₀ D₀ l = K[0..k, k]` by columns (issue 9 part 17):
-/// for each column `c` of row `k`'s pattern in increasing order, `y_c` is final, then
+/// for each column `c` of row `k`'s pattern in increasing order, `y_c` (`K[c, k]` plus the
+/// scatters that reached it) is final, then
 /// `y_r −= L[r, c] y_c` for the entries of column `c` so far (rows `r < k`, all in row `k`'s
 /// pattern), and `L[k, c] = y_c / d_c` is appended to column `c`. The scatters of one entry
 /// are independent, so no chain of additions closes each entry (docs/solver.md, item 12).
@@ -443,21 +444,16 @@ pub(crate) fn factor_in_place<X: Idx>(
         // `K[k, k]`, the value the pivot starts from.
         let mut dk = dinv[k];
         let pattern = &li[lp[k] as usize..lp[k + 1] as usize];
-        // `K[c, k]` (0 at a fill position) from row k's slot in each column c, first: the
-        // scatters then subtract from it in the dot form's order. (Adding it when column c
-        // is reached saves this pass, 4 % more per solve, but changed the outcome of two
-        // of 6600 random problems to `NumericalError`: docs/solver.md, part 17.)
-        for &c in pattern {
-            let c = c.at();
-            y[c] = lx[cnext[c] as usize];
-        }
         for &c in pattern {
             let c = c.at();
             let (a, e) = (cp[c] as usize, cnext[c] as usize);
             let (col, rest) = lx.split_at_mut(e);
-            // `y_c` is final: scatter it down column c's entries so far (rows < k, all in
-            // row k's pattern), then append `L[k, c]` to the column.
-            let yc = y[c];
+            // `y_c` is final once `K[c, k]` (0 at a fill position), read from row k's slot in
+            // column c, is added to the scatters' sum: scatter it down column c's entries so
+            // far (rows < k, all in row k's pattern), then append `L[k, c]` to the column.
+            // (One pass over the pattern; the two-pass form, which gathered `K[c, k]` into `y`
+            // first, was 5 % slower per solve: docs/solver.md, part 21.)
+            let yc = rest[0] + y[c];
             y[c] = 0.0;
             for (&r, &l) in ci[a..e].iter().zip(&col[a..]) {
                 y[r.at()] -= l * yc;

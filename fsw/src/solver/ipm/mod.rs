@@ -90,9 +90,12 @@ const DYN_REG_EPS: f64 = 1e-13;
 /// Replacement magnitude for regularised pivots.
 const DYN_REG_DELTA: f64 = 2e-7;
 /// Iterative refinement: relative and absolute stopping tolerance, iteration cap, ratio.
+/// Only a checked refinement (after rescued or regularised pivots) takes more than one
+/// correction, and each further one only while the residual falls at least
+/// `IR_STOP_RATIO`-fold; an unchecked one applies a single correction.
 const IR_RELTOL: f64 = 1e-13;
 const IR_ABSTOL: f64 = 1e-12;
-const IR_MAX_ITER: usize = 1;
+const IR_MAX_ITER: usize = 3;
 const IR_STOP_RATIO: f64 = 5.0;
 /// The two-column solves (initial point; constant part with the affine predictor) skip
 /// refinement when the residual the static regularisation leaves is already small: the
@@ -115,6 +118,14 @@ const IR_SKIP_REL: f64 = 1e-6;
 /// same reduced check) the solve is refined as before. On the guidance SOCPs 83 % of the
 /// corrector solves skip the refinement (docs/solver.md, "Performance", part 19).
 const IR_FORCING: f64 = 1e-2;
+/// The first watched step undone in a solve ([`State::run`]) does not end it: the static
+/// regularisation is multiplied by this factor and the iteration is computed again from the
+/// restored iterate (a second undo ends the solve as before). Such a step was computed on a
+/// factorisation with rescued or regularised pivots near the optimum, where the constant
+/// part's solve `K [x₁; z₁] = [−c; b]` keeps the static regularisation's residual `ε‖x̃₁‖∞`
+/// (refinement cannot remove it along the directions of `K` below `ε`), and the step carries
+/// it through `dτ`; a smaller `ε` shrinks it (docs/solver.md, "Performance", part 21).
+const RETRY_REG_FACTOR: f64 = 0.01;
 /// Fraction of the step to the boundary taken by the combined step.
 const MAX_STEP_FRACTION: f64 = 0.99;
 /// Steps shorter than this end the solve (insufficient progress).
@@ -2066,10 +2077,13 @@ impl State<'_, '_> {
         // sign far from zero, and the step can wreck an iterate that was nearly converged
         // (docs/solver.md, "Robustness at large K"). If it made a residual 100× worse (and
         // above `tol_feas`) while the other did not improve, it is undone (`dx`, `ds`, `dz`
-        // still hold it) and the solve ends on the reduced tolerances at the iterate before
-        // it: Clarabel's return to the previous iterate on insufficient progress, for the
-        // steps where it is needed.
+        // still hold it). The first time, the iteration is computed again with a smaller
+        // static regularisation ([`RETRY_REG_FACTOR`]); the second time the solve ends on the
+        // reduced tolerances at the iterate before it: Clarabel's return to the previous
+        // iterate on insufficient progress, for the steps where it is needed.
         let mut risky: Option<WatchedStep> = None;
+        // Whether a watched step was undone already in this solve ([`RETRY_REG_FACTOR`]).
+        let mut retried = false;
         loop {
             let rtau = self.residuals(fw, tau, kappa);
             if let Some(w) = risky.take() {
@@ -2091,6 +2105,11 @@ impl State<'_, '_> {
                     tau -= w.alpha * w.dtau;
                     kappa -= w.alpha * w.dkappa;
                     iter = iter.saturating_sub(1);
+                    if !retried {
+                        retried = true;
+                        self.reg = (self.reg * RETRY_REG_FACTOR).max(DYN_REG_EPS);
+                        continue;
+                    }
                     status = Some(SolveStatus::NumericalError);
                     break;
                 }
