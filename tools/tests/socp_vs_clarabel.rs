@@ -113,6 +113,42 @@ fn a_step_that_improves_one_residual_is_not_undone() {
     assert!(rel(e.objective, g.objective) < 1e-6);
 }
 
+/// The retry after an undone step (docs/solver.md, "Performance", part 21). Solve 39 of the
+/// off-nominal flight `rlv-reference` at K = 20 (`tests/flights.rs`), written by
+/// `flight_socp_dump` from the issue 9 part 21 build without the retry: near the optimum its
+/// factorisations have pivots rescued by the cone blocks' closed form, the constant part's
+/// solve keeps the static regularisation's residual (about 3e-6), and the 17th step makes
+/// the primal residual 440× worse and is undone. Without the retry the solve ended there,
+/// `AlmostSolved` after 17 iterations; with it (the static regularisation divided by 100)
+/// the solve goes on and ends `Solved`, as Clarabel does, with the same objective and solution.
+#[test]
+fn an_undone_step_is_retried_with_a_smaller_static_regularisation() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/rlv_reference_k20_solve39.cbf");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let p = tools::socp::cbf::parse(&text).unwrap();
+    let mut solver = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 17 }>::new());
+    let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
+    let e = solver.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
+    let c = clarabel(&p);
+    let tight = clarabel_tight(&p);
+    assert_eq!(c.status, SolveStatus::Solved);
+    assert_eq!(e.status, SolveStatus::Solved, "{e:?}");
+    assert!(e.iterations > 17, "{} iterations", e.iterations);
+    assert!(
+        rel(e.objective, c.objective) < 1e-6,
+        "{} vs {}",
+        e.objective,
+        c.objective
+    );
+    let scale = norm_inf(&tight.x).max(1.0);
+    assert!(
+        x_ok(&x, &c.x, &tight.x, scale),
+        "x off by {}",
+        max_diff(&x, &tight.x)
+    );
+}
+
 #[test]
 fn random_feasible_problems_match_clarabel_and_known_optimum() {
     let mut solver = Box::new(Small::new());
