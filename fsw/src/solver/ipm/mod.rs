@@ -1348,11 +1348,6 @@ fn norm_inf_mul(a: &[f64], w: &[f64]) -> f64 {
     a.iter().zip(w).fold(0.0, |m, (v, s)| m.max((v * s).abs()))
 }
 
-/// `‖a ⊘ w‖∞`.
-fn norm_inf_div(a: &[f64], w: &[f64]) -> f64 {
-    a.iter().zip(w).fold(0.0, |m, (v, s)| m.max((v / s).abs()))
-}
-
 /// The cost scale `c` of the equilibration. Clarabel divides P and q by
 /// max(mean ‖P col‖∞, ‖q‖∞); measured on the synthetic powered-descent LPs, that made the
 /// solve stop at an iterate whose objective is 1.5e-6 from the optimum, so the cost is not
@@ -1810,19 +1805,30 @@ impl State<'_, '_> {
             fw.rx[i] = 0.0;
         }
         at_mul_add(&pr.a, self.d, self.e, fw.z, fw.rx);
-        let atz_norm = norm_inf_div(fw.rx, self.d);
+        // The unscaled norms `‖D⁻¹ Âᵀz‖∞`, `‖D⁻¹ P̂x‖∞` and `‖D⁻¹ r̂x‖∞` in the loop that
+        // completes `rx`, each in the order a separate pass over the vector would take (the maximum
+        // is exact, so the results are the same); likewise `‖E⁻¹ ŝ‖∞`, `‖E⁻¹(Âx + ŝ)‖∞` and
+        // `‖E⁻¹ r̂z‖∞` below. One pass over each vector instead of four.
+        let (mut atz_norm, mut px_norm, mut rx_norm) = (0.0f64, 0.0f64, 0.0f64);
         for (((r, &t), &d), &c) in fw.rx.iter_mut().zip(tx.iter()).zip(self.d).zip(pr.c) {
+            atz_norm = atz_norm.max((*r / d).abs());
+            px_norm = px_norm.max((t / d).abs());
             // tx + (c·D q)_i τ, the scaled cost formed as in `State::put_neg_sc`.
             *r += t + d * c * COST_SCALE * tau;
+            rx_norm = rx_norm.max((*r / d).abs());
         }
         // rz = Ax + s − bτ; Ax + s norm for the dual infeasibility test.
-        for i in 0..self.lay.m {
-            fw.rz[i] = fw.s[i];
+        let mut norms = 0.0f64;
+        for ((r, &sv), &e) in fw.rz.iter_mut().zip(fw.s.iter()).zip(self.e) {
+            *r = sv;
+            norms = norms.max((sv / e).abs());
         }
         a_mul_add(&pr.a, self.d, self.e, fw.x, fw.rz);
-        let axs_norm = norm_inf_div(fw.rz, self.e);
+        let (mut axs_norm, mut rz_norm) = (0.0f64, 0.0f64);
         for ((r, &e), &b) in fw.rz.iter_mut().zip(self.e).zip(pr.b) {
+            axs_norm = axs_norm.max((*r / e).abs());
             *r -= e * b * tau;
+            rz_norm = rz_norm.max((*r / e).abs());
         }
         let rtau = dot_qx + dot_bz + kappa + xpx / tau;
 
@@ -1832,7 +1838,6 @@ impl State<'_, '_> {
         let (d, e, cinv) = (self.d, self.e, 1.0 / self.cscale);
         let normx = norm_inf_mul(fw.x, d);
         let normz = norm_inf_mul(fw.z, e) * cinv;
-        let norms = norm_inf_div(fw.s, e);
         let (normb, normq) = (self.normb, self.normq);
         let inf = &mut self.info;
         inf.cost_primal = (0.5 * xpx * tinv + dot_qx) * tinv * cinv;
@@ -1841,9 +1846,9 @@ impl State<'_, '_> {
         inf.dot_qx = dot_qx * cinv;
         inf.res_primal_inf = atz_norm * cinv / normz.max(1.0);
         inf.res_dual_inf =
-            (norm_inf_div(tx, d) * cinv / normx.max(1.0)).max(axs_norm / (normx + norms).max(1.0));
-        inf.abs_res_primal = norm_inf_div(fw.rz, e) * tinv;
-        inf.abs_res_dual = norm_inf_div(fw.rx, d) * tinv * cinv;
+            (px_norm * cinv / normx.max(1.0)).max(axs_norm / (normx + norms).max(1.0));
+        inf.abs_res_primal = rz_norm * tinv;
+        inf.abs_res_dual = rx_norm * tinv * cinv;
         inf.res_primal = inf.abs_res_primal / (normb + (normx + norms) * tinv).max(1.0);
         inf.res_dual = inf.abs_res_dual / (normq + (normx + normz) * tinv).max(1.0);
         inf.gap_abs = (inf.cost_primal - inf.cost_dual).abs();
