@@ -2,14 +2,23 @@
 //! factorisation) of CBF problems: each file in turn on one solver, so every setup is
 //! done in full (the patterns differ) on a workspace already touched.
 //! `cargo run --release -p tools --example setup_profile -- 50 DIR/a.cbf DIR/b.cbf`
-#![allow(clippy::unwrap_used)]
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 use fsw::solver::IpmSolver;
+const USAGE: &str = "usage: setup_profile REPS A.cbf B.cbf [...] (two or more patterns)";
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let reps: usize = args[0].parse().unwrap();
+    let reps: usize = args
+        .first()
+        .and_then(|r| r.parse().ok())
+        .filter(|&r| r > 0)
+        .expect(USAGE);
+    assert!(args.len() >= 3, "{USAGE}");
     let ps: Vec<_> = args[1..]
         .iter()
-        .map(|f| tools::socp::cbf::parse(&std::fs::read_to_string(f).unwrap()).unwrap())
+        .map(|f| {
+            let text = std::fs::read_to_string(f).unwrap_or_else(|e| panic!("{f}: {e}"));
+            tools::socp::cbf::parse(&text).unwrap_or_else(|e| panic!("{f}: {e}"))
+        })
         .collect();
     let mut e = Box::new(IpmSolver::<{ 1 << 18 }, { 1 << 18 }>::new());
     let mut ms = vec![f64::INFINITY; ps.len()];

@@ -1806,8 +1806,8 @@ impl State<'_, '_> {
         }
         at_mul_add(&pr.a, self.d, self.e, fw.z, fw.rx);
         // The unscaled norms `‖D⁻¹ Âᵀz‖∞`, `‖D⁻¹ P̂x‖∞` and `‖D⁻¹ r̂x‖∞` in the loop that
-        // completes `rx`, each in the order a separate pass over the vector would take (the maximum
-        // is exact, so the results are the same); likewise `‖E⁻¹ ŝ‖∞`, `‖E⁻¹(Âx + ŝ)‖∞` and
+        // completes `rx`, each in the order a separate pass would take (the maximum is exact,
+        // so the results are the same); likewise `‖E⁻¹ ŝ‖∞`, `‖E⁻¹(Âx + ŝ)‖∞` and
         // `‖E⁻¹ r̂z‖∞` below. One pass over each vector instead of four.
         let (mut atz_norm, mut px_norm, mut rx_norm) = (0.0f64, 0.0f64, 0.0f64);
         for (((r, &t), &d), &c) in fw.rx.iter_mut().zip(tx.iter()).zip(self.d).zip(pr.c) {
@@ -2112,7 +2112,8 @@ impl State<'_, '_> {
                     iter = iter.saturating_sub(1);
                     if !retried {
                         retried = true;
-                        self.reg = (self.reg * RETRY_REG_FACTOR).max(DYN_REG_EPS);
+                        // Once per solve, from at least `STATIC_REG`: at least 1e-10.
+                        self.reg *= RETRY_REG_FACTOR;
                         continue;
                     }
                     status = Some(SolveStatus::NumericalError);
