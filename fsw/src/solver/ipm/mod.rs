@@ -1343,11 +1343,6 @@ fn norm_inf(a: &[f64]) -> f64 {
     a.iter().fold(0.0, |m, v| m.max(v.abs()))
 }
 
-/// `‖a ∘ w‖∞`.
-fn norm_inf_mul(a: &[f64], w: &[f64]) -> f64 {
-    a.iter().zip(w).fold(0.0, |m, (v, s)| m.max((v * s).abs()))
-}
-
 /// The cost scale `c` of the equilibration. Clarabel divides P and q by
 /// max(mean ‖P col‖∞, ‖q‖∞); measured on the synthetic powered-descent LPs, that made the
 /// solve stop at an iterate whose objective is 1.5e-6 from the optimum, so the cost is not
@@ -1575,27 +1570,6 @@ impl State<'_, '_> {
         }
     }
 
-    /// `(c·D q)ᵀ x`, summed in the order of [`dot`].
-    fn dot_sc(&self, x: &[f64]) -> f64 {
-        let cs = COST_SCALE;
-        self.d
-            .iter()
-            .zip(self.pr.c)
-            .zip(x)
-            .map(|((d, c), x)| d * c * cs * x)
-            .sum()
-    }
-
-    /// `(E b)ᵀ z`, summed in the order of [`dot`].
-    fn dot_sb(&self, z: &[f64]) -> f64 {
-        self.e
-            .iter()
-            .zip(self.pr.b)
-            .zip(z)
-            .map(|((e, b), z)| e * b * z)
-            .sum()
-    }
-
     fn cones<'t>(&self, table: &'t [u32]) -> impl Iterator<Item = ConeSpan> + 't {
         let nc = self.lay.ncones;
         (0..nc).map(move |k| cone_at(table, k))
@@ -1797,9 +1771,6 @@ impl State<'_, '_> {
         let tx = &mut fw.kb[..n];
         tx.fill(0.0);
         p_mul_add(&pr.p, fw.x, tx);
-        let xpx = dot(fw.x, tx);
-        let dot_qx = self.dot_sc(fw.x);
-        let dot_bz = self.dot_sb(fw.z);
         // rx = Px + Aᵀz + cτ, and the infeasibility residual Aᵀz.
         for i in 0..self.lay.n {
             fw.rx[i] = 0.0;
@@ -1808,9 +1779,23 @@ impl State<'_, '_> {
         // The unscaled norms `‖D⁻¹ Âᵀz‖∞`, `‖D⁻¹ P̂x‖∞` and `‖D⁻¹ r̂x‖∞` in the loop that
         // completes `rx`, each in the order a separate pass would take (the maximum is exact,
         // so the results are the same); likewise `‖E⁻¹ ŝ‖∞`, `‖E⁻¹(Âx + ŝ)‖∞` and
-        // `‖E⁻¹ r̂z‖∞` below. One pass over each vector instead of four.
+        // `‖E⁻¹ r̂z‖∞` below. One pass over each vector instead of four. The same loops take
+        // `xᵀP̂x`, `(D q)ᵀx` and `‖D x‖∞`, and `(E b)ᵀz` and `‖E z‖∞`: each sum in the order
+        // of [`dot`] from the neutral element of `Iterator::sum` (−0), so bit for bit what
+        // separate passes return.
         let (mut atz_norm, mut px_norm, mut rx_norm) = (0.0f64, 0.0f64, 0.0f64);
-        for (((r, &t), &d), &c) in fw.rx.iter_mut().zip(tx.iter()).zip(self.d).zip(pr.c) {
+        let (mut xpx, mut dot_qx, mut normx) = (-0.0f64, -0.0f64, 0.0f64);
+        let rx_in = fw
+            .rx
+            .iter_mut()
+            .zip(tx.iter())
+            .zip(self.d)
+            .zip(pr.c)
+            .zip(fw.x.iter());
+        for ((((r, &t), &d), &c), &x) in rx_in {
+            xpx += x * t;
+            dot_qx += d * c * COST_SCALE * x;
+            normx = normx.max((x * d).abs());
             atz_norm = atz_norm.max((*r / d).abs());
             px_norm = px_norm.max((t / d).abs());
             // tx + (c·D q)_i τ, the scaled cost formed as in `State::put_neg_sc`.
@@ -1818,10 +1803,19 @@ impl State<'_, '_> {
             rx_norm = rx_norm.max((*r / d).abs());
         }
         // rz = Ax + s − bτ; Ax + s norm for the dual infeasibility test.
-        let mut norms = 0.0f64;
-        for ((r, &sv), &e) in fw.rz.iter_mut().zip(fw.s.iter()).zip(self.e) {
+        let (mut norms, mut dot_bz, mut normz) = (0.0f64, -0.0f64, 0.0f64);
+        let rz_in = fw
+            .rz
+            .iter_mut()
+            .zip(fw.s.iter())
+            .zip(self.e)
+            .zip(pr.b)
+            .zip(fw.z.iter());
+        for ((((r, &sv), &e), &b), &z) in rz_in {
             *r = sv;
             norms = norms.max((sv / e).abs());
+            dot_bz += e * b * z;
+            normz = normz.max((z * e).abs());
         }
         a_mul_add(&pr.a, self.d, self.e, fw.x, fw.rz);
         let (mut axs_norm, mut rz_norm) = (0.0f64, 0.0f64);
@@ -1835,9 +1829,8 @@ impl State<'_, '_> {
         // Convergence measures in the original (unscaled) problem: x = D x̂, s = E⁻¹ ŝ,
         // z = E ẑ / c, residuals rx = D⁻¹ r̂x / c, rz = E⁻¹ r̂z, costs / c.
         let tinv = 1.0 / tau;
-        let (d, e, cinv) = (self.d, self.e, 1.0 / self.cscale);
-        let normx = norm_inf_mul(fw.x, d);
-        let normz = norm_inf_mul(fw.z, e) * cinv;
+        let cinv = 1.0 / self.cscale;
+        let normz = normz * cinv;
         let (normb, normq) = (self.normb, self.normq);
         let inf = &mut self.info;
         inf.cost_primal = (0.5 * xpx * tinv + dot_qx) * tinv * cinv;
@@ -1960,17 +1953,39 @@ impl State<'_, '_> {
         let (dx, dz) = fw.dxz.split_at_mut(n);
         dx.fill(0.0);
         p_mul_add(&pr.p, fw.x, dx);
-        for v in dx.iter_mut() {
+        // The scaling by 1/τ and the seven inner products in one pass over `n` and one over
+        // `m`: each sum in the order of [`dot`] from the neutral element of `Iterator::sum`
+        // (−0), so bit for bit what separate passes return. (`(c·D q)ᵀu` and `(E b)ᵀv`, the
+        // scaled costs, are formed as in `State::put_neg_sc`.)
+        let (mut xi_p_x2, mut xi_p_x1, mut xi_p_xi) = (-0.0f64, -0.0f64, -0.0f64);
+        let (mut sc_x2, mut sc_x1) = (-0.0f64, -0.0f64);
+        let over_n = dx
+            .iter_mut()
+            .zip(x2)
+            .zip(x1)
+            .zip(fw.x.iter())
+            .zip(self.d)
+            .zip(pr.c);
+        for (((((v, &u2), &u1), &x), &d), &c) in over_n {
             *v /= tau;
+            xi_p_x2 += *v * u2;
+            xi_p_x1 += *v * u1;
+            xi_p_xi += *v * x;
+            let dc = d * c * COST_SCALE;
+            sc_x2 += dc * u2;
+            sc_x1 += dc * u1;
         }
-        let xi_p_x2 = dot(dx, x2);
-        let xi_p_x1 = dot(dx, x1);
-        let xi_p_xi = dot(dx, fw.x) / tau;
-        let num = -d_tau + d_kappa / tau - self.dot_sc(x2) - self.dot_sb(z2) - 2.0 * xi_p_x2;
+        let xi_p_xi = xi_p_xi / tau;
+        let (mut sb_z2, mut sb_z1) = (-0.0f64, -0.0f64);
+        for (((&v2, &v1), &e), &b) in z2.iter().zip(z1).zip(self.e).zip(pr.b) {
+            sb_z2 += e * b * v2;
+            sb_z1 += e * b * v1;
+        }
+        let num = -d_tau + d_kappa / tau - sc_x2 - sb_z2 - 2.0 * xi_p_x2;
         // den = cᵀx1 + bᵀz1 − κ/τ + 2ξᵀPx1 − ξᵀPξ. With K [x1; z1] = [−c; b] exactly it equals
         // −(x1 − ξ)ᵀP(x1 − ξ) − z1ᵀWᵀWz1 − κ/τ < 0; when an ill-conditioned KKT solve makes
         // the direct form non-negative, the second form is used instead.
-        let den_direct = self.dot_sc(x1) + self.dot_sb(z1) - kappa / tau + 2.0 * xi_p_x1 - xi_p_xi;
+        let den_direct = sc_x1 + sb_z1 - kappa / tau + 2.0 * xi_p_x1 - xi_p_xi;
         let den = if den_direct < 0.0 {
             den_direct
         } else {
