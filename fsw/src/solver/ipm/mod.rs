@@ -1368,6 +1368,28 @@ fn limit_scaling(x: f64) -> f64 {
     }
 }
 
+/// `1/√x` of a row's or column's limited norm ([`limit_scaling`]). Where `libm::sqrt` is a
+/// software routine (targets without SSE2 or AArch64's FPU: the Cortex-M7, RISC-V), an
+/// exact 1 skips the square root and the division; the result is 1 bit for bit either way,
+/// so every target computes the same factors. On `guidance_k50_03` the limited norm is 1 in
+/// each of the last eight passes for 687 of the 1187 columns and 1133 of the 2984 rows. The
+/// test costs the x86 host 1 % of a solve in mispredicted branches, where the hardware
+/// square root is cheap, so it is left out there (docs/solver.md, part 22).
+fn inv_sqrt_scaling(norm: f64) -> f64 {
+    let x = limit_scaling(norm);
+    if SOFT_SQRT && x == 1.0 {
+        return 1.0;
+    }
+    1.0 / libm::sqrt(x)
+}
+
+/// Whether `libm::sqrt` is a software routine on this target (`libm` takes the hardware
+/// instruction with SSE2 and on AArch64 with NEON).
+const SOFT_SQRT: bool = !cfg!(any(
+    target_feature = "sse2",
+    all(target_arch = "aarch64", target_feature = "neon")
+));
+
 /// Ruiz equilibration of the KKT data, as Clarabel does it but for two points:
 /// `EQUIL_ITERS` passes of `D ← D/√‖col‖∞`, `E ← E/√‖row‖∞` over `[P Aᵀ; A 0]`, cumulative
 /// factors kept in `[EQUIL_MIN, EQUIL_MAX]`. The row factor is averaged within each
@@ -1416,12 +1438,12 @@ fn equilibrate(p: &ConicProblem<'_>, lay: &Layout, fw: &mut FWs<'_>, iw: &IWs<'_
             dw[j] = col;
         }
         for j in 0..n {
-            let f = 1.0 / libm::sqrt(limit_scaling(dw[j]));
+            let f = inv_sqrt_scaling(dw[j]);
             let dn = (fw.dsc[j] * f).clamp(EQUIL_MIN, EQUIL_MAX);
             dw[j] = dn / fw.dsc[j];
         }
         for i in 0..m {
-            let f = 1.0 / libm::sqrt(limit_scaling(ew[i]));
+            let f = inv_sqrt_scaling(ew[i]);
             let en = (fw.esc[i] * f).clamp(EQUIL_MIN, EQUIL_MAX);
             ew[i] = en / fw.esc[i];
         }
