@@ -2,34 +2,48 @@
 //! factorisation) of CBF problems: each file in turn on one solver, so every setup is
 //! done in full (the patterns differ) on a workspace already touched.
 //! `cargo run --release -p tools --example setup_profile -- 50 DIR/a.cbf DIR/b.cbf`
-#![allow(clippy::unwrap_used, clippy::expect_used)]
 use fsw::solver::IpmSolver;
-const USAGE: &str = "usage: setup_profile REPS A.cbf B.cbf [...] (two or more patterns)";
-fn main() {
+use std::process::ExitCode;
+
+const USAGE: &str = "usage: setup_profile REPS A.cbf B.cbf [...] (REPS > 0, two or more patterns)";
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("setup_profile: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn run() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let reps: usize = args
         .first()
         .and_then(|r| r.parse().ok())
         .filter(|&r| r > 0)
-        .expect(USAGE);
-    assert!(args.len() >= 3, "{USAGE}");
-    let ps: Vec<_> = args[1..]
+        .ok_or(USAGE)?;
+    let files = args.get(1..).filter(|f| f.len() >= 2).ok_or(USAGE)?;
+    let ps = files
         .iter()
         .map(|f| {
-            let text = std::fs::read_to_string(f).unwrap_or_else(|e| panic!("{f}: {e}"));
-            tools::socp::cbf::parse(&text).unwrap_or_else(|e| panic!("{f}: {e}"))
+            let text = std::fs::read_to_string(f).map_err(|e| format!("{f}: {e}"))?;
+            tools::socp::cbf::parse(&text).map_err(|e| format!("{f}: {e}"))
         })
-        .collect();
+        .collect::<Result<Vec<_>, _>>()?;
     let mut e = Box::new(IpmSolver::<{ 1 << 18 }, { 1 << 18 }>::new());
     let mut ms = vec![f64::INFINITY; ps.len()];
     for _ in 0..reps {
-        for (p, best) in ps.iter().zip(ms.iter_mut()) {
+        for ((p, best), f) in ps.iter().zip(ms.iter_mut()).zip(files) {
             let t0 = std::time::Instant::now();
-            e.setup(&p.view()).unwrap();
+            e.setup(&p.view())
+                .map_err(|err| format!("{f}: setup refused: {err}"))?;
             *best = best.min(t0.elapsed().as_secs_f64() * 1e3);
         }
     }
-    for (f, m) in args[1..].iter().zip(&ms) {
+    for (f, m) in files.iter().zip(&ms) {
         println!("{f}: fastest setup {m:.3} ms");
     }
+    Ok(())
 }
