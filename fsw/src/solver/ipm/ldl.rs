@@ -268,6 +268,149 @@ pub(crate) struct SocBlocks<'a> {
     /// The cone found last (index), tried first: a block's rows are usually eliminated
     /// one after the other.
     pub last: core::cell::Cell<usize>,
+    /// Bit `k` (bit `k % 32` of word `k / 32`): row `k` may take the closed form in this
+    /// factorisation ([`SocBlocks::active_rows`] of the setup's [`mark_closed_rows`]). Every
+    /// other row skips the cone look-up.
+    pub rows: &'a [u32],
+}
+
+impl SocBlocks<'_> {
+    /// Writes to `out` (`⌈dim/32⌉` words, cleared first) the rows of `closed` (the setup's
+    /// [`mark_closed_rows`]) whose cone also meets the closed form's numeric conditions for
+    /// this factorisation (`w₀² ≥` [`SOC_CLOSED_MIN_W0SQ`], `η²` finite and above `4ε`), so
+    /// that [`factor_in_place`] looks up a cone only for rows that take its closed form.
+    /// One pass over the cones; `iperm[o]` is the permuted row of KKT index `o`.
+    pub(crate) fn active_rows<X: Idx>(&self, iperm: &[X], closed: &[u32], out: &mut [u32]) {
+        out.fill(0);
+        for k in 0..self.ncones.min(self.table.len() / 3) {
+            let c = super::cone_at(self.table, k);
+            let (Some(&eta), Some(&w0)) = (self.eta.get(k), self.w.get(c.start)) else {
+                continue;
+            };
+            let e2 = eta * eta;
+            if c.kind != super::Kind::Soc
+                || c.dim > SOC_CLOSED_MAX
+                || !(w0 * w0 >= SOC_CLOSED_MIN_W0SQ)
+                || !(e2 > 4.0 * self.reg)
+                || !e2.is_finite()
+            {
+                continue;
+            }
+            for o in self.n + c.start..self.n + c.start + c.dim {
+                let Some(p) = iperm.get(o).map(|p| p.at()) else {
+                    break;
+                };
+                if let (true, Some(w)) = (bit(closed, p), out.get_mut(p / 32)) {
+                    *w |= 1 << (p % 32);
+                }
+            }
+        }
+    }
+}
+
+/// Whether bit `k` of the bitset `bits` is set (false beyond its end).
+fn bit(bits: &[u32], k: usize) -> bool {
+    bits.get(k / 32).is_some_and(|&w| w >> (k % 32) & 1 != 0)
+}
+
+/// The cone holding constraint row `r` (index and span) when it is a second-order cone the
+/// closed form handles (at most [`SOC_CLOSED_MAX`] rows), else `None`. `last` is the cone
+/// found last, tried first (a block's rows are usually eliminated one after the other).
+fn closed_cone_of(
+    table: &[u32],
+    ncones: usize,
+    last: &core::cell::Cell<usize>,
+    r: usize,
+) -> Option<(usize, super::ConeSpan)> {
+    if ncones == 0 || table.len() < 3 * ncones {
+        return None;
+    }
+    // `cone_at` decodes the table (every index below is < ncones).
+    let cone = |k: usize| super::cone_at(table, k);
+    let mut lo = last.get().min(ncones - 1);
+    if !cone(lo).rows().contains(&r) {
+        // Last cone starting at or before r.
+        let mut hi = ncones;
+        lo = 0;
+        while hi - lo > 1 {
+            let mid = lo + (hi - lo) / 2;
+            if cone(mid).start <= r {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        last.set(lo);
+    }
+    let c = cone(lo);
+    if c.kind != super::Kind::Soc || !c.rows().contains(&r) || c.dim > SOC_CLOSED_MAX {
+        return None;
+    }
+    Some((lo, c))
+}
+
+/// The rows of a cone block (KKT indices `first..first + q`) eliminated before permuted row
+/// `p` (its pattern in `L`), as a mask of their positions in the block; `None` if a column
+/// outside the block is there.
+fn block_mask<X: Idx>(
+    first: usize,
+    q: usize,
+    perm: &[X],
+    lp: &[u32],
+    li: &[X],
+    p: usize,
+) -> Option<u64> {
+    let mut m = 0u64;
+    for &g in li.get(*lp.get(p)? as usize..*lp.get(p + 1)? as usize)? {
+        m |= 1u64 << block_pos(first, q, perm, g.at())?;
+    }
+    Some(m)
+}
+
+/// Position in the block (KKT indices `first..first + q`) of permuted row `p`, if it is one
+/// of the block's rows.
+fn block_pos<X: Idx>(first: usize, q: usize, perm: &[X], p: usize) -> Option<usize> {
+    let l = perm.get(p)?.at().checked_sub(first)?;
+    (l < q).then_some(l)
+}
+
+/// Marks in `out` (bit `k % 32` of word `k / 32`, `⌈dim/32⌉` words, cleared first) the
+/// permuted rows whose closed form [`factor_in_place`] may take: the rows of second-order
+/// cones of at most [`SOC_CLOSED_MAX`] rows whose own pattern in `L`, and each of whose
+/// pattern's rows' patterns, hold only rows of the same block. This depends only on the
+/// cone table, the ordering and the symbolic factorisation, so the setup computes it once;
+/// the numeric conditions (`w₀²`, `η`) are checked at each factorisation. `n` is the
+/// primal dimension (KKT index `o ≥ n` is constraint row `o − n`).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn mark_closed_rows<X: Idx>(
+    dim: usize,
+    n: usize,
+    table: &[u32],
+    ncones: usize,
+    perm: &[X],
+    lp: &[u32],
+    li: &[X],
+    out: &mut [u32],
+) {
+    out.fill(0);
+    let last = core::cell::Cell::new(0);
+    for k in 0..dim {
+        let isolated = || -> Option<()> {
+            let r = perm.get(k)?.at().checked_sub(n)?;
+            let (_, c) = closed_cone_of(table, ncones, &last, r)?;
+            let first = n + c.start;
+            block_mask(first, c.dim, perm, lp, li, k)?;
+            for &g in li.get(*lp.get(k)? as usize..*lp.get(k + 1)? as usize)? {
+                block_mask(first, c.dim, perm, lp, li, g.at())?;
+            }
+            Some(())
+        };
+        if isolated().is_some() {
+            if let Some(w) = out.get_mut(k / 32) {
+                *w |= 1 << (k % 32);
+            }
+        }
+    }
 }
 
 /// Largest cone the closed form handles (sibling sets are 64-bit masks).
@@ -283,30 +426,7 @@ impl SocBlocks<'_> {
     /// scaling point), or `None` for a primal index, another cone kind or a cone too large.
     fn find(&self, o: usize) -> Option<(usize, usize, f64, &[f64])> {
         let r = o.checked_sub(self.n)?;
-        if self.ncones == 0 || self.table.len() < 3 * self.ncones {
-            return None;
-        }
-        // `cone_at` decodes the table (every index below is < ncones).
-        let cone = |k: usize| super::cone_at(self.table, k);
-        let mut lo = self.last.get().min(self.ncones - 1);
-        if !cone(lo).rows().contains(&r) {
-            // Last cone starting at or before r.
-            let mut hi = self.ncones;
-            lo = 0;
-            while hi - lo > 1 {
-                let mid = lo + (hi - lo) / 2;
-                if cone(mid).start <= r {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            self.last.set(lo);
-        }
-        let c = cone(lo);
-        if c.kind != super::Kind::Soc || !c.rows().contains(&r) || c.dim > SOC_CLOSED_MAX {
-            return None;
-        }
+        let (lo, c) = closed_cone_of(self.table, self.ncones, &self.last, r)?;
         Some((
             self.n + c.start,
             c.dim,
@@ -338,7 +458,9 @@ fn soc_st(w: &[f64], f: u64, a: f64, b: f64) -> f64 {
 /// The closed form of row `k` of `L` and its pivot when `k` is a row of a second-order cone
 /// block none of whose rows so far was touched by a column outside the block; `None`
 /// otherwise (the eliminated values stand). Writes row `k`'s multipliers, in the order of
-/// its pattern, to `row` and returns the pivot.
+/// its pattern, to `row` and returns the pivot. (Called only for the rows of
+/// [`SocBlocks::rows`], so it stays out of the factor's loop.)
+#[inline(never)]
 fn soc_row<X: Idx>(
     sb: &SocBlocks<'_>,
     k: usize,
@@ -352,20 +474,11 @@ fn soc_row<X: Idx>(
     if !(w.first()? * w.first()? >= SOC_CLOSED_MIN_W0SQ) {
         return None;
     }
-    let local = |p: usize| -> Option<usize> {
-        let l = perm.get(p)?.at().checked_sub(first)?;
-        (l < q).then_some(l)
-    };
+    let local = |p: usize| block_pos(first, q, perm, p);
     let pattern =
         |p: usize| -> Option<&[X]> { li.get(*lp.get(p)? as usize..*lp.get(p + 1)? as usize) };
     // The siblings eliminated before row p, as a mask; None if an outside column is there.
-    let mask = |p: usize| -> Option<u64> {
-        let mut m = 0u64;
-        for &g in pattern(p)? {
-            m |= 1u64 << local(g.at())?;
-        }
-        Some(m)
-    };
+    let mask = |p: usize| block_mask(first, q, perm, lp, li, p);
     let lk = local(k)?;
     let ek = mask(k)?;
     let e2 = eta * eta;
@@ -410,10 +523,12 @@ fn soc_row<X: Idx>(
 ///
 /// Row `k` is primal (sign +1) when `perm[k] < n`, else dual (sign −1). `y` is a zeroed
 /// scratch vector of length `dim` and is left zeroed; `cnext` (length `dim`) is scratch.
-/// Isolated second-order cone blocks take their closed form when `soc` is given (see
-/// [`SocBlocks`]). Returns the number of dynamically regularised pivots, or `None` if a
+/// Isolated second-order cone blocks take their closed form when `soc` is given, on the
+/// rows of its bitset [`SocBlocks::rows`] (see [`SocBlocks`]; every other row is eliminated
+/// without a cone look-up). Returns the number of dynamically regularised pivots, or `None` if a
 /// pivot is not finite.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub(crate) fn factor_in_place<X: Idx>(
     dim: usize,
     lp: &[u32],
@@ -464,7 +579,7 @@ pub(crate) fn factor_in_place<X: Idx>(
             dk -= yc * l;
         }
         let sg = if perm[k].at() < n { 1.0 } else { -1.0 };
-        if let Some(sb) = soc {
+        if let Some(sb) = soc.filter(|sb| bit(sb.rows, k)) {
             if let Some(d) = soc_row(sb, k, perm, lp, li, dinv, &mut closed) {
                 // Counted when elimination would have lost the pivot's sign: the solver
                 // then checks its refinement and watches the step, as after dynamic
@@ -999,7 +1114,13 @@ mod tests {
                 reg: eps,
                 rescued: &rescued,
                 last: core::cell::Cell::new(0),
+                rows: &[],
             };
+            // An isolated block: every row may take the closed form.
+            let mut rows = vec![0u32; dim.div_ceil(32)];
+            mark_closed_rows(dim, 0, &table, 1, &perm, &lp, &li, &mut rows);
+            assert_eq!(rows, [(1u32 << q) - 1], "case {case}");
+            let sb = SocBlocks { rows: &rows, ..sb };
             let run = |soc: Option<&SocBlocks<'_>>| {
                 let (mut lx, mut dinv, mut y) = (vec![0.0; nnzl], vec![0.0; dim], vec![0.0; dim]);
                 let mut cur = vec![0u32; dim];
@@ -1059,5 +1180,217 @@ mod tests {
         }
         // The ill-conditioned blocks do defeat elimination (the test is not vacuous).
         assert!(lost >= 5, "elimination lost a pivot in {lost} of 30 blocks");
+    }
+
+    /// The setup's bitset of closed-form rows (`mark_closed_rows`) and each factorisation's
+    /// (`SocBlocks::active_rows`) lose none: on KKT matrices with several second-order cone
+    /// blocks coupled to primal variables, in random orders, the factor with either bitset
+    /// is bit for bit the factor that tries every row, and a row is marked exactly when it
+    /// and the rows of its pattern see only their own block (checked on a dense copy of
+    /// `L`'s pattern).
+    #[test]
+    fn closed_form_rows_marked_at_setup_are_exactly_those_the_factor_can_take() {
+        let mut rnd = uniform(0x6a09_e667_f3bc_c909);
+        let (mut marked, mut unmarked_soc, mut differs, mut inactive) = (0, 0, 0, 0);
+        for case in 0..40 {
+            let n = 3 + case % 4;
+            let dims: Vec<usize> = (0..2 + case % 3).map(|t| 2 + (case + t) % 5).collect();
+            // Cone table: a nonnegative row first, then the second-order cones.
+            let mut table = vec![1u32, 0, 1];
+            let mut row = 1usize;
+            for &q in &dims {
+                table.extend_from_slice(&[2, row as u32, q as u32]);
+                row += q;
+            }
+            let (m, ncones) = (row, 1 + dims.len());
+            let dim = n + m;
+            // Scaling points with w₀² ≥ 1e3 (the closed form's range) and `η` per cone.
+            let mut w = vec![1.0; m];
+            let mut eta = vec![1.0; ncones];
+            let mut kd = vec![vec![0.0; dim]; dim];
+            for j in 0..n {
+                kd[j][j] = 2.0 + rnd();
+            }
+            kd[n][n] = -1.0 - rnd();
+            let mut start = 1;
+            for (t, &q) in dims.iter().enumerate() {
+                let wb = &mut w[start..start + q];
+                for v in wb.iter_mut().skip(1) {
+                    *v = 60.0 * (2.0 * rnd() - 1.0);
+                }
+                wb[0] = libm::sqrt(1.0 + wb[1..].iter().map(|v| v * v).sum::<f64>());
+                eta[t + 1] = 0.5 + rnd();
+                let e2 = eta[t + 1] * eta[t + 1];
+                for r in 0..q {
+                    for c in 0..q {
+                        let j = if r != c {
+                            0.0
+                        } else if r == 0 {
+                            -1.0
+                        } else {
+                            1.0
+                        };
+                        let v = -e2 * (2.0 * wb[r] * wb[c] + j) - if r == c { 1e-8 } else { 0.0 };
+                        kd[n + start + r][n + start + c] = v;
+                    }
+                }
+                // Some blocks' rows are coupled to the primal variables, some cones not at all
+                // (their rows are then isolated in any order).
+                if rnd() < 0.7 {
+                    for r in 0..q {
+                        if rnd() < 0.5 {
+                            let j = (rnd() * n as f64) as usize % n;
+                            let a = rnd() - 0.5;
+                            kd[n + start + r][j] = a;
+                            kd[j][n + start + r] = a;
+                        }
+                    }
+                }
+                start += q;
+            }
+            let mut perm: Vec<u32> = (0..dim as u32).collect();
+            for i in (1..dim).rev() {
+                let j = (rnd() * (i + 1) as f64) as usize % (i + 1);
+                perm.swap(i, j);
+            }
+            let (mut kp, mut ki, mut kx) = (vec![0u32], Vec::new(), Vec::new());
+            for c in 0..dim {
+                for r in 0..=c {
+                    let v = kd[perm[r] as usize][perm[c] as usize];
+                    if v != 0.0 || r == c {
+                        ki.push(r as u32);
+                        kx.push(v);
+                    }
+                }
+                kp.push(ki.len() as u32);
+            }
+            let (mut work, mut parent) = (vec![0u32; dim], vec![0u32; dim]);
+            assert!(etree(dim, &kp, &ki, &mut work, &mut parent));
+            let mut lp = vec![0u32; dim + 1];
+            let nnzl = row_counts(dim, &kp, &ki, &parent, &mut work, &mut lp);
+            let mut li = vec![0u32; nnzl];
+            row_pattern(dim, &kp, &ki, &parent, &mut work, &lp, &mut li);
+            let (mut cp, mut ci) = (vec![0u32; dim + 1], vec![0u32; nnzl]);
+            col_pattern(dim, &lp, &li, &mut cp, &mut ci, &mut work);
+            let mut rows = vec![0u32; dim.div_ceil(32)];
+            mark_closed_rows(dim, n, &table, ncones, &perm, &lp, &li, &mut rows);
+            // The definition, on the pattern: the block of a permuted row (first KKT index and
+            // size) if it is a second-order cone row.
+            let block = |k: usize| -> Option<(usize, usize)> {
+                let r = (perm[k] as usize).checked_sub(n + 1)?;
+                let mut first = 0;
+                for &q in &dims {
+                    if r < first + q {
+                        return Some((n + 1 + first, q));
+                    }
+                    first += q;
+                }
+                None
+            };
+            let pattern = |k: usize| &li[lp[k] as usize..lp[k + 1] as usize];
+            for k in 0..dim {
+                let inside = |p: usize, (f, q): (usize, usize)| {
+                    pattern(p)
+                        .iter()
+                        .all(|&g| (f..f + q).contains(&(perm[g as usize] as usize)))
+                };
+                let want = block(k).is_some_and(|b| {
+                    inside(k, b) && pattern(k).iter().all(|&g| inside(g as usize, b))
+                });
+                assert_eq!(bit(&rows, k), want, "case {case}, row {k}");
+                if want {
+                    marked += 1;
+                } else if block(k).is_some() {
+                    unmarked_soc += 1;
+                }
+            }
+            // The factor with the bitset against the factor that tries every row.
+            let all = vec![u32::MAX; dim.div_ceil(32)];
+            let run = |bits: &[u32]| {
+                let rescued = core::cell::Cell::new(0);
+                let sb = SocBlocks {
+                    n,
+                    table: &table,
+                    ncones,
+                    w: &w,
+                    eta: &eta,
+                    reg: 1e-8,
+                    rescued: &rescued,
+                    last: core::cell::Cell::new(0),
+                    rows: bits,
+                };
+                let (mut lx, mut dinv, mut y) = (vec![0.0; nnzl], vec![0.0; dim], vec![0.0; dim]);
+                let mut cur = vec![0u32; dim];
+                assert!(scatter_kkt(
+                    dim, &kp, &ki, &kx, &cp, &ci, &mut lx, &mut dinv
+                ));
+                let nreg = factor_in_place(
+                    dim,
+                    &lp,
+                    &li,
+                    &cp,
+                    &ci,
+                    &mut lx,
+                    &mut dinv,
+                    &perm,
+                    n,
+                    1e-13,
+                    2e-7,
+                    &mut y,
+                    &mut cur,
+                    Some(&sb),
+                );
+                (nreg, lx, dinv, rescued.get())
+            };
+            let with_bits = run(&rows);
+            assert_eq!(with_bits, run(&all), "case {case}");
+            // The factorisation's own rows: the marked rows whose cone meets the numeric
+            // conditions (here `w₀² ≥ 1e3`, which some of the cones miss).
+            let mut iperm = vec![0u32; dim];
+            for (k, &o) in perm.iter().enumerate() {
+                iperm[o as usize] = k as u32;
+            }
+            let rescued = core::cell::Cell::new(0);
+            let sb = SocBlocks {
+                n,
+                table: &table,
+                ncones,
+                w: &w,
+                eta: &eta,
+                reg: 1e-8,
+                rescued: &rescued,
+                last: core::cell::Cell::new(0),
+                rows: &[],
+            };
+            let mut active = vec![0u32; dim.div_ceil(32)];
+            sb.active_rows(&iperm, &rows, &mut active);
+            assert_eq!(with_bits, run(&active), "case {case}");
+            for k in 0..dim {
+                assert!(!bit(&active, k) || bit(&rows, k), "case {case}, row {k}");
+                inactive += usize::from(bit(&rows, k) && !bit(&active, k));
+            }
+            // The closed form was taken (elimination alone gives other values).
+            let (mut lx0, mut dinv0, mut y0) = (vec![0.0; nnzl], vec![0.0; dim], vec![0.0; dim]);
+            let mut cur0 = vec![0u32; dim];
+            assert!(scatter_kkt(
+                dim, &kp, &ki, &kx, &cp, &ci, &mut lx0, &mut dinv0
+            ));
+            let _ = factor_in_place(
+                dim, &lp, &li, &cp, &ci, &mut lx0, &mut dinv0, &perm, n, 1e-13, 2e-7, &mut y0,
+                &mut cur0, None,
+            );
+            differs += usize::from(dinv0 != with_bits.2 || lx0 != with_bits.1);
+        }
+        // Both kinds of cone rows occur, and the closed form changes most factors.
+        assert!(
+            marked >= 100 && unmarked_soc >= 100,
+            "{marked} marked, {unmarked_soc} not"
+        );
+        assert!(
+            differs >= 20,
+            "the closed form changed {differs} of 40 factors"
+        );
+        // Some marked rows' cones are outside the closed form's range.
+        assert!(inactive >= 20, "{inactive} marked rows inactive");
     }
 }

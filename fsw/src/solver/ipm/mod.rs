@@ -178,9 +178,9 @@ pub const fn workspace_f64_len(
 /// `P`'s upper triangle, `nh` entries in the cone blocks of the KKT matrix (a nonnegative or
 /// zero row counts 1, a second-order cone of dimension q counts q(q+1)/2) and `factor_u32`
 /// integers of the factor's structure ([`Requirement::factor_u32_len`]:
-/// `2(n + m + 1 + ⌈nnz(L)/2⌉)` for the scalar factor, whose row patterns and columns are
-/// stored as `u16` beside their `u32` pointers, the
-/// supernodal structure otherwise). The fixed part holds the ordering and its inverse as
+/// `2(n + m + 1 + ⌈nnz(L)/2⌉) + ⌈(n + m)/32⌉` for the scalar factor, whose row patterns and
+/// columns are stored as `u16` beside their `u32` pointers, with a bitset of the rows that
+/// may take a cone block's closed form; the supernodal structure otherwise). The fixed part holds the ordering and its inverse as
 /// `u16`, two per integer, the value maps (where each entry of `P`, `A`, the primal
 /// diagonal and the cone blocks goes) and the cone table. The KKT pattern and the setup's
 /// other scratch live in the float array ([`Requirement::f64_setup_len`]); the supernodal
@@ -298,7 +298,7 @@ impl Layout {
         if self.supernodal {
             self.shape().len()
         } else {
-            2 * scalar_half(self.dim, self.nnz_l)
+            scalar_u32(self.dim, self.nnz_l)
         }
     }
 
@@ -315,14 +315,38 @@ const fn scalar_half(dim: usize, nnz_l: usize) -> usize {
     dim + 1 + nnz_l.div_ceil(2)
 }
 
-/// The scalar factor's structure in the `u32` tail `w`: rows `(lp, li)` and columns
-/// `(cp, ci)` of `L`.
-fn scalar_parts(w: &[u32], dim: usize, nnz_l: usize) -> (&[u32], &[u16], &[u32], &[u16]) {
+/// Integers of the scalar factor's structure: its rows and columns
+/// (`2(dim + 1 + ⌈nnz(L)/2⌉)`) and the bitset of the rows that may take a cone block's
+/// closed form (`⌈dim/32⌉`, [`ldl::mark_closed_rows`]).
+const fn scalar_u32(dim: usize, nnz_l: usize) -> usize {
+    2 * scalar_half(dim, nnz_l) + dim.div_ceil(32)
+}
+
+/// The scalar factor's structure in the `u32` tail `w`.
+struct ScalarParts<'a> {
+    /// Row pointers and row patterns of `L`.
+    lp: &'a [u32],
+    li: &'a [u16],
+    /// Column pointers and columns of `L`.
+    cp: &'a [u32],
+    ci: &'a [u16],
+    /// The rows that may take a cone block's closed form (a bitset, `ldl::SocBlocks::rows`).
+    closed: &'a [u32],
+}
+
+fn scalar_parts(w: &[u32], dim: usize, nnz_l: usize) -> ScalarParts<'_> {
     let half = scalar_half(dim, nnz_l).min(w.len());
-    let (rows, cols) = w.split_at(half);
+    let (rows, rest) = w.split_at(half);
+    let (cols, closed) = rest.split_at(half.min(rest.len()));
     let (lp, li) = rows.split_at((dim + 1).min(rows.len()));
     let (cp, ci) = cols.split_at((dim + 1).min(cols.len()));
-    (lp, narrow_ref(li, nnz_l), cp, narrow_ref(ci, nnz_l))
+    ScalarParts {
+        lp,
+        li: narrow_ref(li, nnz_l),
+        cp,
+        ci: narrow_ref(ci, nnz_l),
+        closed: closed.get(..dim.div_ceil(32)).unwrap_or(closed),
+    }
 }
 
 /// Mutable views of the float workspace.
@@ -1192,20 +1216,32 @@ fn build_symbolic(
     let nnz_l = ldl::row_counts(dim, kp, ki, parent, mark, lp);
     // The rows of `L` and then its columns, indices as u16, two per u32.
     let li_u32 = nnz_l.div_ceil(2);
-    if 2 * li_u32 + dim + 1 > head.len() {
+    let nbits = dim.div_ceil(32);
+    if 2 * li_u32 + dim + 1 + nbits > head.len() {
         return Err(ProblemError::WorkspaceTooSmall {
-            needed: 4 * (fixed + 2 * scalar_half(dim, nnz_l)),
+            needed: 4 * (fixed + scalar_u32(dim, nnz_l)),
             available: 4 * (fixed + tl),
         });
     }
     let (li_w, head) = head.split_at_mut(li_u32);
-    let (cp, ci_w) = head.split_at_mut(dim + 1);
+    let (cp, head) = head.split_at_mut(dim + 1);
+    let (ci_w, head) = head.split_at_mut(li_u32);
     let li = narrow(li_w, nnz_l);
     ldl::row_pattern(dim, kp, ki, parent, mark, lp, li);
     let li = &*li;
-    let ci = narrow(&mut ci_w[..li_u32], nnz_l);
+    let ci = narrow(ci_w, nnz_l);
     ldl::col_pattern(dim, lp, li, cp, ci, next);
     let ci = &*ci;
+    ldl::mark_closed_rows(
+        dim,
+        lay.n,
+        iw.cones,
+        lay.ncones,
+        iw.perm,
+        lp,
+        li,
+        &mut head[..nbits],
+    );
     // Each KKT entry's place for the in-place factor: `K[r, k]` (r < k) at row k's position
     // in column r of `L`, which holds it (the row pattern starts from column k of `K`), and
     // `K[k, k]` at `dinv[k]`, after `L` (position nnz_l + k). `ki` is overwritten with the
@@ -1250,7 +1286,7 @@ fn build_symbolic(
         ..stats
     };
     Ok(Symbolic {
-        tail_peak: 2 * scalar_half(dim, nnz_l),
+        tail_peak: scalar_u32(dim, nnz_l),
         scratch_peak: scratch_peak.max(2 * dim),
         shape,
         stats,
@@ -1704,10 +1740,19 @@ impl State<'_, '_> {
                 fw.kb,
             )
         } else {
-            let (lp, li, cp, ci) = scalar_parts(li, lay.dim, lay.nnz_l);
+            let ScalarParts {
+                lp,
+                li,
+                cp,
+                ci,
+                closed,
+            } = scalar_parts(li, lay.dim, lay.nnz_l);
             // The accumulator and the columns' cursors share the KKT-solve scratch.
+            // (`dim` doubles each; the cursors take half of theirs, the rows that take a
+            // cone block's closed form in this factorisation the rest.)
             let (y, cur) = fw.kb.split_at_mut(lay.dim.min(fw.kb.len()));
-            let cnext: &mut [u32] = bytemuck::cast_slice_mut(cur);
+            let cur: &mut [u32] = bytemuck::cast_slice_mut(cur);
+            let (cnext, active) = cur.split_at_mut(lay.dim.min(cur.len()));
             let soc = ldl::SocBlocks {
                 n: lay.n,
                 table: iw.cones,
@@ -1717,6 +1762,15 @@ impl State<'_, '_> {
                 reg: self.reg,
                 rescued: &rescued,
                 last: core::cell::Cell::new(0),
+                rows: &[],
+            };
+            let active = active.get_mut(..lay.dim.div_ceil(32)).unwrap_or_default();
+            if scaled && self.closed_cones {
+                soc.active_rows(iw.iperm, closed, active);
+            }
+            let soc = ldl::SocBlocks {
+                rows: &*active,
+                ..soc
             };
             ldl::factor_in_place(
                 lay.dim,
@@ -2402,7 +2456,7 @@ impl<'a> Kkt<'a> {
             fac: if lay.supernodal {
                 Fac::Sn(sn::Sn::view(li, &lay.shape()))
             } else {
-                let (_, _, cp, ci) = scalar_parts(li, lay.dim, lay.nnz_l);
+                let ScalarParts { cp, ci, .. } = scalar_parts(li, lay.dim, lay.nnz_l);
                 Fac::Rows { cp, ci }
             },
             lx,

@@ -688,7 +688,7 @@ fn refinement_product_is_the_matrix_the_in_place_factor_receives() {
         let v: Vec<f64> = (0..dim).map(|_| rnd() - 0.5).collect(); // permuted order
         // The product with the values the factor receives, read from L's slots (by
         // columns) and D.
-        let (_, _, cp, ci) = scalar_parts(li, dim, lay.nnz_l);
+        let ScalarParts { cp, ci, .. } = scalar_parts(li, dim, lay.nnz_l);
         let mut y_in = std::vec![0.0; dim];
         for c in 0..dim {
             let sg = if (iw.perm[c] as usize) < n { 1.0 } else { -1.0 };
