@@ -352,7 +352,11 @@ fn embedded_solver_agrees_with_clarabel_on_every_solve_of_a_flight_with_infeasib
 /// with 20 nodes. With the cone blocks eliminated (issue 9 part 10) one of its 310 solves
 /// ended `AlmostSolved` (`socp_0074`: 3 to 18 cone pivots lost to rounding per late
 /// factorisation); with their closed form (part 11) every solve gets Clarabel's status on
-/// the same problem, `Solved` or `PrimalInfeasible` (docs/solver.md, "Robustness").
+/// the same problem, `Solved` or `PrimalInfeasible` (docs/solver.md, "Robustness"). Since
+/// the deeper checked refinement and the retry (parts 19 and 21) the flight passes with the
+/// closed form off as well (checked in part 23); the closed form's path through the solver
+/// is guarded by `the_cone_blocks_closed_form_is_taken_near_the_optimum_and_can_be_switched_off`
+/// (`tools/tests/socp_vs_clarabel.rs`).
 #[test]
 fn embedded_solver_matches_clarabel_on_every_solve_of_an_off_nominal_flight() {
     let case = sil::cases_cmd::CASES

@@ -149,6 +149,47 @@ fn an_undone_step_is_retried_with_a_smaller_static_regularisation() {
     );
 }
 
+/// The cone blocks' closed form at work inside the solver (docs/solver.md, "Robustness",
+/// part 11, and "Performance", part 23), read from [`IpmSolver::numerics`]. On solve 39 of
+/// the off-nominal flight (the fixture above) the late factorisations factor cone rows in
+/// closed form and rescue pivots that elimination loses. With the closed form switched
+/// off, no row takes it, and elimination's lost pivots are regularised instead. Both
+/// solves end `Solved` with Clarabel's objective. This guards the path from the setup's
+/// bitset through each factorisation's to the factor: an empty bitset, or one the
+/// factorisation never receives, leaves `closed_form_rows` at 0.
+#[test]
+fn the_cone_blocks_closed_form_is_taken_near_the_optimum_and_can_be_switched_off() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/rlv_reference_k20_solve39.cbf");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let p = tools::socp::cbf::parse(&text).unwrap();
+    let c = clarabel(&p);
+    let mut solver = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 17 }>::new());
+    let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
+    assert_eq!(solver.numerics(), fsw::solver::Numerics::default());
+    let on = solver.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
+    let with = solver.numerics();
+    solver.set_cone_closed_form(false);
+    let off = solver.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
+    let without = solver.numerics();
+    for e in [on, off] {
+        assert_eq!(e.status, SolveStatus::Solved, "{e:?}");
+        assert!(rel(e.objective, c.objective) < 1e-6, "{e:?}");
+    }
+    // At least one factorisation per iteration, and more rows in closed form than one
+    // iteration's worth of rescues.
+    assert!(with.factorisations > on.iterations, "{with:?}");
+    assert!(with.closed_form_rows > 100, "{with:?}");
+    assert!(with.rescued_pivots > 0, "{with:?}");
+    assert!(with.rescued_pivots < with.closed_form_rows, "{with:?}");
+    assert_eq!(without.closed_form_rows, 0, "{without:?}");
+    assert_eq!(without.rescued_pivots, 0, "{without:?}");
+    assert!(
+        without.regularised_pivots > with.regularised_pivots,
+        "{without:?}"
+    );
+}
+
 #[test]
 fn random_feasible_problems_match_clarabel_and_known_optimum() {
     let mut solver = Box::new(Small::new());

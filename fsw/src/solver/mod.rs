@@ -21,7 +21,7 @@
 
 pub mod ipm;
 mod problem;
-pub use ipm::{IpmSolver, Requirement};
+pub use ipm::{IpmSolver, Numerics, Requirement};
 pub use problem::{Cone, ConicProblem, CscMatrix, Matrix, ProblemError};
 
 #[cfg(feature = "clarabel")]

@@ -265,6 +265,8 @@ pub(crate) struct SocBlocks<'a> {
     pub reg: f64,
     /// Out: pivots the closed form gave where elimination lost their sign.
     pub rescued: &'a core::cell::Cell<usize>,
+    /// Out: rows factored in closed form.
+    pub taken: core::cell::Cell<usize>,
     /// The cone found last (index), tried first: a block's rows are usually eliminated
     /// one after the other.
     pub last: core::cell::Cell<usize>,
@@ -587,6 +589,7 @@ pub(crate) fn factor_in_place<X: Idx>(
                 if !(dk * sg > eps) {
                     sb.rescued.set(sb.rescued.get() + 1);
                 }
+                sb.taken.set(sb.taken.get() + 1);
                 for (&c, &v) in pattern.iter().zip(&closed) {
                     lx[cnext[c.at()] as usize - 1] = v;
                 }
@@ -1115,6 +1118,7 @@ mod tests {
                 rescued: &rescued,
                 last: core::cell::Cell::new(0),
                 rows: &[],
+                taken: core::cell::Cell::new(0),
             };
             // An isolated block: every row may take the closed form.
             let mut rows = vec![0u32; dim.div_ceil(32)];
@@ -1192,6 +1196,7 @@ mod tests {
     fn closed_form_rows_marked_at_setup_are_exactly_those_the_factor_can_take() {
         let mut rnd = uniform(0x6a09_e667_f3bc_c909);
         let (mut marked, mut unmarked_soc, mut differs, mut inactive) = (0, 0, 0, 0);
+        let mut taken = 0;
         for case in 0..40 {
             let n = 3 + case % 4;
             let dims: Vec<usize> = (0..2 + case % 3).map(|t| 2 + (case + t) % 5).collect();
@@ -1318,6 +1323,7 @@ mod tests {
                     rescued: &rescued,
                     last: core::cell::Cell::new(0),
                     rows: bits,
+                    taken: core::cell::Cell::new(0),
                 };
                 let (mut lx, mut dinv, mut y) = (vec![0.0; nnzl], vec![0.0; dim], vec![0.0; dim]);
                 let mut cur = vec![0u32; dim];
@@ -1340,9 +1346,10 @@ mod tests {
                     &mut cur,
                     Some(&sb),
                 );
-                (nreg, lx, dinv, rescued.get())
+                (nreg, lx, dinv, rescued.get(), sb.taken.get())
             };
             let with_bits = run(&rows);
+            taken += with_bits.4;
             assert_eq!(with_bits, run(&all), "case {case}");
             // The factorisation's own rows: the marked rows whose cone meets the numeric
             // conditions (here `w₀² ≥ 1e3`, which some of the cones miss).
@@ -1361,6 +1368,7 @@ mod tests {
                 rescued: &rescued,
                 last: core::cell::Cell::new(0),
                 rows: &[],
+                taken: core::cell::Cell::new(0),
             };
             let mut active = vec![0u32; dim.div_ceil(32)];
             sb.active_rows(&iperm, &rows, &mut active);
@@ -1390,6 +1398,7 @@ mod tests {
             differs >= 20,
             "the closed form changed {differs} of 40 factors"
         );
+        assert!(taken >= 100, "{taken} rows took the closed form");
         // Some marked rows' cones are outside the closed form's range.
         assert!(inactive >= 20, "{inactive} marked rows inactive");
     }

@@ -21,7 +21,9 @@
 //! - second-order-cone blocks eliminated before their neighbours factored in closed form
 //!   from their scaling point (`ipm/ldl.rs`, `SocBlocks`): near the optimum such a block's
 //!   condition number exceeds 1/u and elimination would leave one of its pivots as rounding
-//!   noise ([`IpmSolver::set_cone_closed_form`]; `docs/solver.md`, "Robustness");
+//!   noise ([`IpmSolver::set_cone_closed_form`]; `docs/solver.md`, "Robustness"); after a
+//!   solve, [`IpmSolver::numerics`] counts the rows that took it, the pivots it rescued and
+//!   the dynamically regularised ones;
 //! - Clarabel's stopping rules (relative feasibility, absolute or relative gap, κ/τ ratio,
 //!   infeasibility certificates, "almost" tolerances on early exit), and its return to the
 //!   previous iterate when a step wrecks the residuals, applied to steps computed on a
@@ -508,6 +510,24 @@ fn cone_at(table: &[u32], k: usize) -> ConeSpan {
     }
 }
 
+/// What the factorisations of the last solve needed beyond plain elimination
+/// ([`IpmSolver::numerics`]): a health record for telemetry and tests. Each count is a sum
+/// over the solve's factorisations.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Numerics {
+    /// Numeric factorisations, including those repeated after the static regularisation
+    /// was raised.
+    pub factorisations: u32,
+    /// Pivots that needed dynamic regularisation (their sign was lost or they were tiny).
+    pub regularised_pivots: u32,
+    /// Rows of `L` factored in closed form from their cone block's scaling point
+    /// ([`IpmSolver::set_cone_closed_form`]).
+    pub closed_form_rows: u32,
+    /// Of those rows, the pivots elimination would have lost (wrong sign or tiny): the
+    /// closed form's rescues.
+    pub rescued_pivots: u32,
+}
+
 /// Workspace sizes of a set-up problem (see [`IpmSolver::requirement`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Requirement {
@@ -580,6 +600,8 @@ pub struct IpmSolver<const F: usize, const I: usize> {
     amalg: Amalgamation,
     /// Closed-form factorisation of isolated cone blocks ([`Self::set_cone_closed_form`]).
     closed_cones: bool,
+    /// The last solve's factorisation record ([`Self::numerics`]).
+    numerics: Numerics,
 }
 
 impl<const F: usize, const I: usize> Default for IpmSolver<F, I> {
@@ -644,7 +666,20 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
             },
             amalg: Amalgamation::DEFAULT,
             closed_cones: true,
+            numerics: Numerics {
+                factorisations: 0,
+                regularised_pivots: 0,
+                closed_form_rows: 0,
+                rescued_pivots: 0,
+            },
         }
+    }
+
+    /// What the factorisations of the last solve needed beyond plain elimination:
+    /// dynamically regularised pivots, rows factored in closed form and the pivots the
+    /// closed form rescued (all zero before the first solve and after a refused one).
+    pub fn numerics(&self) -> Numerics {
+        self.numerics
     }
 
     /// Factors each second-order-cone block that is eliminated before its neighbours in
@@ -799,6 +834,7 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
         so: &mut [f64],
         zo: &mut [f64],
     ) -> Result<SolveInfo, ProblemError> {
+        self.numerics = Numerics::default();
         self.setup(problem)?;
         let lay = self.layout;
         if xo.len() != lay.n || so.len() != lay.m || zo.len() != lay.m {
@@ -840,8 +876,10 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
             rescued: 0,
             closed_cones: self.closed_cones,
             identity: true,
+            numerics: Numerics::default(),
         };
         let out = st.run(&mut fw, &mut iw, li);
+        self.numerics = st.numerics;
         // Back to the original variables: x = D x̂, s = E⁻¹ ŝ, z = E ẑ / c.
         for (v, d) in fw.x.iter_mut().zip(dsc.iter()) {
             *v *= d;
@@ -1608,6 +1646,8 @@ struct State<'p, 'd> {
     rescued: usize,
     /// Whether isolated cone blocks take the closed form.
     closed_cones: bool,
+    /// The solve's factorisation record so far.
+    numerics: Numerics,
     /// The cone blocks of the last loaded KKT matrix are `−I` (initial point), not `−W²`.
     identity: bool,
 }
@@ -1725,6 +1765,7 @@ impl State<'_, '_> {
     ) -> Option<usize> {
         let lay = &self.lay;
         let rescued = core::cell::Cell::new(0);
+        let mut taken = 0;
         let r = if lay.supernodal {
             let (sy, mut scr) = sn::Sn::split(li, &lay.shape());
             sn::factor(
@@ -1763,6 +1804,7 @@ impl State<'_, '_> {
                 rescued: &rescued,
                 last: core::cell::Cell::new(0),
                 rows: &[],
+                taken: core::cell::Cell::new(0),
             };
             let active = active.get_mut(..lay.dim.div_ceil(32)).unwrap_or_default();
             if scaled && self.closed_cones {
@@ -1772,7 +1814,7 @@ impl State<'_, '_> {
                 rows: &*active,
                 ..soc
             };
-            ldl::factor_in_place(
+            let r = ldl::factor_in_place(
                 lay.dim,
                 lp,
                 li,
@@ -1791,10 +1833,18 @@ impl State<'_, '_> {
                 } else {
                     None
                 },
-            )
+            );
+            taken = soc.taken.get();
+            r
         };
         self.nreg = r.unwrap_or(1);
         self.rescued = rescued.get();
+        let count = |v: usize| u32::try_from(v).unwrap_or(u32::MAX);
+        let nm = &mut self.numerics;
+        nm.factorisations = nm.factorisations.saturating_add(1);
+        nm.regularised_pivots = nm.regularised_pivots.saturating_add(count(r.unwrap_or(0)));
+        nm.closed_form_rows = nm.closed_form_rows.saturating_add(count(taken));
+        nm.rescued_pivots = nm.rescued_pivots.saturating_add(count(rescued.get()));
         r
     }
 

@@ -642,6 +642,7 @@ fn refinement_product_is_the_matrix_the_in_place_factor_receives() {
             rescued: 0,
             closed_cones: true,
             identity: !identity,
+            numerics: Numerics::default(),
         };
         st.load_kkt(&mut fw, &iw, identity);
         assert_eq!(st.identity, identity);
