@@ -2,9 +2,11 @@
 //! does not end as `Solved` as a CBF file, to replay with `tools socp --cbf FILE --solver
 //! both` or `ipm_profile`.
 //! `cargo run --release -p tools --example flight_socp_dump -- DIR [--scenario FILE]
-//! [--clarabel] [KEY=VALUE ...]`, e.g. `... -- /tmp/k64 guidance.nodes=64` (the built-in
-//! default scenario when no file is given). `--clarabel` flies Clarabel instead, to compare
-//! the status tallies (its problems are written but not replayed).
+//! [--clarabel | --no-closed-form] [KEY=VALUE ...]`, e.g. `... -- /tmp/k64 guidance.nodes=64`
+//! (the built-in default scenario when no file is given). `--clarabel` flies Clarabel
+//! instead, to compare the status tallies (its problems are written but not replayed);
+//! `--no-closed-form` flies the embedded solver with its cone blocks eliminated
+//! (`IpmSolver::set_cone_closed_form(false)`, replays included).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 use fsw::guidance::Scvx;
 use fsw::solver::{
@@ -18,6 +20,8 @@ struct Dumping {
     inner: Box<dyn ConicSolver + Send>,
     /// Replays each written file on a fresh embedded solver (not for Clarabel).
     replay: bool,
+    /// The embedded solver's closed-form cone blocks (for the replays too).
+    closed_form: bool,
     dir: PathBuf,
     calls: usize,
     /// How many solves ended with each status, printed at the end of the flight.
@@ -55,6 +59,7 @@ impl ConicSolver for Dumping {
                 let (mut x2, mut s2, mut z2) =
                     (vec![0.0; x.len()], vec![0.0; s.len()], vec![0.0; z.len()]);
                 let mut fresh = Box::new(EmbeddedSolver::new());
+                fresh.set_cone_closed_form(self.closed_form);
                 let again = fresh
                     .solve(&back.view(), &mut x2, &mut s2, &mut z2)
                     .expect("the file's problem is valid");
@@ -82,10 +87,13 @@ fn main() {
     std::fs::create_dir_all(&dir).unwrap();
     let mut file = None;
     let mut clarabel = false;
+    let mut closed_form = true;
     let mut sets = Vec::new();
     while let Some(a) = args.next() {
         if a == "--clarabel" {
             clarabel = true;
+        } else if a == "--no-closed-form" {
+            closed_form = false;
         } else if a == "--scenario" {
             file = Some(PathBuf::from(args.next().expect("--scenario needs a file")));
         } else {
@@ -105,9 +113,12 @@ fn main() {
                 inner: if clarabel {
                     Box::new(ClarabelSolver::default()) as Box<dyn ConicSolver + Send>
                 } else {
-                    Box::new(EmbeddedSolver::new())
+                    let mut e = Box::new(EmbeddedSolver::new());
+                    e.set_cone_closed_form(closed_form);
+                    e
                 },
                 replay: !clarabel,
+                closed_form,
                 dir: d,
                 calls: 0,
                 tally: t,
