@@ -121,12 +121,17 @@ fn a_step_that_improves_one_residual_is_not_undone() {
 /// the primal residual 440× worse and is undone. Without the retry the solve ended there,
 /// `AlmostSolved` after 17 iterations; with it (the static regularisation divided by 100)
 /// the solve goes on and ends `Solved`, as Clarabel does, with the same objective and solution.
-#[test]
-fn an_undone_step_is_retried_with_a_smaller_static_regularisation() {
+/// Solve 39 of the off-nominal flight `rlv-reference` at K = 20, kept as a fixture.
+fn solve39() -> OwnedProblem {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data/rlv_reference_k20_solve39.cbf");
     let text = std::fs::read_to_string(&path).unwrap();
-    let p = tools::socp::cbf::parse(&text).unwrap();
+    tools::socp::cbf::parse(&text).unwrap()
+}
+
+#[test]
+fn an_undone_step_is_retried_with_a_smaller_static_regularisation() {
+    let p = solve39();
     let mut solver = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 17 }>::new());
     let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
     let e = solver.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
@@ -159,10 +164,7 @@ fn an_undone_step_is_retried_with_a_smaller_static_regularisation() {
 /// factorisation never receives, leaves `closed_form_rows` at 0.
 #[test]
 fn the_cone_blocks_closed_form_is_taken_near_the_optimum_and_can_be_switched_off() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/rlv_reference_k20_solve39.cbf");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let p = tools::socp::cbf::parse(&text).unwrap();
+    let p = solve39();
     let c = clarabel(&p);
     let mut solver = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 17 }>::new());
     let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);

@@ -788,9 +788,24 @@ pub(crate) fn sym_mul<X: Idx>(
 #[allow(clippy::unwrap_used)]
 mod tests {
     extern crate std;
-    use super::super::testgen::{random_kkt, uniform};
+    use super::super::testgen::{random_kkt, random_perm, uniform};
     use super::*;
     use std::{vec, vec::Vec};
+
+    /// The symbolic factorisation of an upper CSC pattern: `L`'s row patterns (`lp`, `li`)
+    /// and columns (`cp`, `ci`).
+    fn symbolic(kp: &[u32], ki: &[u32]) -> (Vec<u32>, Vec<u32>, Vec<u32>, Vec<u32>) {
+        let dim = kp.len() - 1;
+        let (mut work, mut parent) = (vec![0u32; dim], vec![0u32; dim]);
+        assert!(etree(dim, kp, ki, &mut work, &mut parent));
+        let mut lp = vec![0u32; dim + 1];
+        let nnzl = row_counts(dim, kp, ki, &parent, &mut work, &mut lp);
+        let mut li = vec![0u32; nnzl];
+        row_pattern(dim, kp, ki, &parent, &mut work, &lp, &mut li);
+        let (mut cp, mut ci) = (vec![0u32; dim + 1], vec![0u32; nnzl]);
+        col_pattern(dim, &lp, &li, &mut cp, &mut ci, &mut work);
+        (lp, li, cp, ci)
+    }
 
     /// Symbolic + numeric factorisation of an upper CSC pattern; returns the columns of `L`
     /// (`cp`, `ci`), its values by columns and `dinv`.
@@ -802,14 +817,9 @@ mod tests {
         n: usize,
     ) -> (Vec<u32>, Vec<u32>, Vec<f64>, Vec<f64>) {
         let dim = kp.len() - 1;
-        let (mut work, mut parent) = (vec![0u32; dim], vec![0u32; dim]);
-        assert!(etree(dim, kp, ki, &mut work, &mut parent));
-        let mut lp = vec![0u32; dim + 1];
-        let nnzl = row_counts(dim, kp, ki, &parent, &mut work, &mut lp);
-        let mut li = vec![0u32; nnzl];
-        row_pattern(dim, kp, ki, &parent, &mut work, &lp, &mut li);
-        let (mut cp, mut ci) = (vec![0u32; dim + 1], vec![0u32; nnzl]);
-        col_pattern(dim, &lp, &li, &mut cp, &mut ci, &mut work);
+        let (lp, li, cp, ci) = symbolic(kp, ki);
+        let nnzl = li.len();
+        let mut work = vec![0u32; dim];
         let (mut lx, mut dinv, mut y) = (vec![0.0; nnzl], vec![0.0; dim], vec![0.0; dim]);
         assert!(scatter_kkt(dim, kp, ki, kx, &cp, &ci, &mut lx, &mut dinv));
         let nreg = factor_in_place(
@@ -1050,20 +1060,23 @@ mod tests {
         }
     }
 
+    /// Entry `(r, c)` of a cone block `−η²(2wwᵀ − J) − εI` (`J = diag(−1, 1, …, 1)`).
+    fn soc_entry(w: &[f64], eta: f64, eps: f64, r: usize, c: usize) -> f64 {
+        let j = if r != c {
+            0.0
+        } else if r == 0 {
+            -1.0
+        } else {
+            1.0
+        };
+        -eta * eta * (2.0 * w[r] * w[c] + j) - if r == c { eps } else { 0.0 }
+    }
+
     /// A dense second-order-cone block `−η²(2wwᵀ − J) − εI` (one cone of dimension `q`, no
     /// primal rows) in the permutation `perm`: the upper CSC of the permuted matrix.
     fn soc_block(w: &[f64], eta: f64, eps: f64, perm: &[u32]) -> (Vec<u32>, Vec<u32>, Vec<f64>) {
         let q = w.len();
-        let m = |r: usize, c: usize| {
-            let j = if r != c {
-                0.0
-            } else if r == 0 {
-                -1.0
-            } else {
-                1.0
-            };
-            -eta * eta * (2.0 * w[r] * w[c] + j) - if r == c { eps } else { 0.0 }
-        };
+        let m = |r: usize, c: usize| soc_entry(w, eta, eps, r, c);
         let (mut kp, mut ki, mut kx) = (vec![0u32], Vec::new(), Vec::new());
         for c in 0..q {
             for r in 0..=c {
@@ -1098,14 +1111,8 @@ mod tests {
             }
             let (kp, ki, kx) = soc_block(&w, eta, eps, &perm);
             let dim = q;
-            let (mut work, mut parent) = (vec![0u32; dim], vec![0u32; dim]);
-            assert!(etree(dim, &kp, &ki, &mut work, &mut parent));
-            let mut lp = vec![0u32; dim + 1];
-            let nnzl = row_counts(dim, &kp, &ki, &parent, &mut work, &mut lp);
-            let mut li = vec![0u32; nnzl];
-            row_pattern(dim, &kp, &ki, &parent, &mut work, &lp, &mut li);
-            let (mut cp, mut ci) = (vec![0u32; dim + 1], vec![0u32; nnzl]);
-            col_pattern(dim, &lp, &li, &mut cp, &mut ci, &mut work);
+            let (lp, li, cp, ci) = symbolic(&kp, &ki);
+            let nnzl = li.len();
             let table = [2u32, 0, q as u32];
             let rescued = core::cell::Cell::new(0);
             let sb = SocBlocks {
@@ -1225,18 +1232,9 @@ mod tests {
                 }
                 wb[0] = libm::sqrt(1.0 + wb[1..].iter().map(|v| v * v).sum::<f64>());
                 eta[t + 1] = 0.5 + rnd();
-                let e2 = eta[t + 1] * eta[t + 1];
                 for r in 0..q {
                     for c in 0..q {
-                        let j = if r != c {
-                            0.0
-                        } else if r == 0 {
-                            -1.0
-                        } else {
-                            1.0
-                        };
-                        let v = -e2 * (2.0 * wb[r] * wb[c] + j) - if r == c { 1e-8 } else { 0.0 };
-                        kd[n + start + r][n + start + c] = v;
+                        kd[n + start + r][n + start + c] = soc_entry(wb, eta[t + 1], 1e-8, r, c);
                     }
                 }
                 // Some blocks' rows are coupled to the primal variables, some cones not at all
@@ -1253,11 +1251,7 @@ mod tests {
                 }
                 start += q;
             }
-            let mut perm: Vec<u32> = (0..dim as u32).collect();
-            for i in (1..dim).rev() {
-                let j = (rnd() * (i + 1) as f64) as usize % (i + 1);
-                perm.swap(i, j);
-            }
+            let perm = random_perm(&mut rnd, dim);
             let (mut kp, mut ki, mut kx) = (vec![0u32], Vec::new(), Vec::new());
             for c in 0..dim {
                 for r in 0..=c {
@@ -1269,14 +1263,8 @@ mod tests {
                 }
                 kp.push(ki.len() as u32);
             }
-            let (mut work, mut parent) = (vec![0u32; dim], vec![0u32; dim]);
-            assert!(etree(dim, &kp, &ki, &mut work, &mut parent));
-            let mut lp = vec![0u32; dim + 1];
-            let nnzl = row_counts(dim, &kp, &ki, &parent, &mut work, &mut lp);
-            let mut li = vec![0u32; nnzl];
-            row_pattern(dim, &kp, &ki, &parent, &mut work, &lp, &mut li);
-            let (mut cp, mut ci) = (vec![0u32; dim + 1], vec![0u32; nnzl]);
-            col_pattern(dim, &lp, &li, &mut cp, &mut ci, &mut work);
+            let (lp, li, cp, ci) = symbolic(&kp, &ki);
+            let nnzl = li.len();
             let mut rows = vec![0u32; dim.div_ceil(32)];
             mark_closed_rows(dim, n, &table, ncones, &perm, &lp, &li, &mut rows);
             // The definition, on the pattern: the block of a permuted row (first KKT index and
@@ -1309,21 +1297,30 @@ mod tests {
                     unmarked_soc += 1;
                 }
             }
-            // The factor with the bitset against the factor that tries every row.
+            // The factor with the bitset against the factor that tries every row, and
+            // against elimination alone (`None`).
             let all = vec![u32::MAX; dim.div_ceil(32)];
-            let run = |bits: &[u32]| {
+            let no_rescue = core::cell::Cell::new(0);
+            let base = SocBlocks {
+                n,
+                table: &table,
+                ncones,
+                w: &w,
+                eta: &eta,
+                reg: 1e-8,
+                rescued: &no_rescue,
+                last: core::cell::Cell::new(0),
+                rows: &[],
+                taken: core::cell::Cell::new(0),
+            };
+            let run = |bits: Option<&[u32]>| {
                 let rescued = core::cell::Cell::new(0);
                 let sb = SocBlocks {
-                    n,
-                    table: &table,
-                    ncones,
-                    w: &w,
-                    eta: &eta,
-                    reg: 1e-8,
                     rescued: &rescued,
                     last: core::cell::Cell::new(0),
-                    rows: bits,
+                    rows: bits.unwrap_or(&[]),
                     taken: core::cell::Cell::new(0),
+                    ..base
                 };
                 let (mut lx, mut dinv, mut y) = (vec![0.0; nnzl], vec![0.0; dim], vec![0.0; dim]);
                 let mut cur = vec![0u32; dim];
@@ -1344,50 +1341,29 @@ mod tests {
                     2e-7,
                     &mut y,
                     &mut cur,
-                    Some(&sb),
+                    bits.map(|_| &sb),
                 );
                 (nreg, lx, dinv, rescued.get(), sb.taken.get())
             };
-            let with_bits = run(&rows);
+            let with_bits = run(Some(&rows));
             taken += with_bits.4;
-            assert_eq!(with_bits, run(&all), "case {case}");
+            assert_eq!(with_bits, run(Some(&all)), "case {case}");
             // The factorisation's own rows: the marked rows whose cone meets the numeric
             // conditions (here `w₀² ≥ 1e3`, which some of the cones miss).
             let mut iperm = vec![0u32; dim];
             for (k, &o) in perm.iter().enumerate() {
                 iperm[o as usize] = k as u32;
             }
-            let rescued = core::cell::Cell::new(0);
-            let sb = SocBlocks {
-                n,
-                table: &table,
-                ncones,
-                w: &w,
-                eta: &eta,
-                reg: 1e-8,
-                rescued: &rescued,
-                last: core::cell::Cell::new(0),
-                rows: &[],
-                taken: core::cell::Cell::new(0),
-            };
             let mut active = vec![0u32; dim.div_ceil(32)];
-            sb.active_rows(&iperm, &rows, &mut active);
-            assert_eq!(with_bits, run(&active), "case {case}");
+            base.active_rows(&iperm, &rows, &mut active);
+            assert_eq!(with_bits, run(Some(&active)), "case {case}");
             for k in 0..dim {
                 assert!(!bit(&active, k) || bit(&rows, k), "case {case}, row {k}");
                 inactive += usize::from(bit(&rows, k) && !bit(&active, k));
             }
             // The closed form was taken (elimination alone gives other values).
-            let (mut lx0, mut dinv0, mut y0) = (vec![0.0; nnzl], vec![0.0; dim], vec![0.0; dim]);
-            let mut cur0 = vec![0u32; dim];
-            assert!(scatter_kkt(
-                dim, &kp, &ki, &kx, &cp, &ci, &mut lx0, &mut dinv0
-            ));
-            let _ = factor_in_place(
-                dim, &lp, &li, &cp, &ci, &mut lx0, &mut dinv0, &perm, n, 1e-13, 2e-7, &mut y0,
-                &mut cur0, None,
-            );
-            differs += usize::from(dinv0 != with_bits.2 || lx0 != with_bits.1);
+            let elim = run(None);
+            differs += usize::from(elim.2 != with_bits.2 || elim.1 != with_bits.1);
         }
         // Both kinds of cone rows occur, and the closed form changes most factors.
         assert!(

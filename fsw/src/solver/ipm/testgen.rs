@@ -13,6 +13,16 @@ pub(crate) fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
     }
 }
 
+/// A seeded random permutation of `0..dim` (Fisher–Yates).
+pub(crate) fn random_perm(rnd: &mut impl FnMut() -> f64, dim: usize) -> Vec<u32> {
+    let mut perm: Vec<u32> = (0..dim as u32).collect();
+    for i in (1..dim).rev() {
+        let j = (rnd() * (i + 1) as f64) as usize % (i + 1);
+        perm.swap(i, j);
+    }
+    perm
+}
+
 /// A seeded random quasi-definite upper CSC matrix of dimension `dim` whose pivots are
 /// mixed primal/dual through a random `perm` (`perm[k] < np`: primal).
 pub(crate) fn random_kkt(
@@ -21,11 +31,7 @@ pub(crate) fn random_kkt(
     density: f64,
 ) -> (Vec<u32>, Vec<u32>, Vec<f64>, Vec<u32>, usize) {
     let np = dim / 2;
-    let mut perm: Vec<u32> = (0..dim as u32).collect();
-    for i in (1..dim).rev() {
-        let j = (rnd() * (i + 1) as f64) as usize % (i + 1);
-        perm.swap(i, j);
-    }
+    let perm = random_perm(rnd, dim);
     let (mut kp, mut ki, mut kx) = (vec![0u32], Vec::new(), Vec::new());
     for j in 0..dim {
         for i in 0..j {
