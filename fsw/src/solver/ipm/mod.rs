@@ -511,8 +511,8 @@ fn cone_at(table: &[u32], k: usize) -> ConeSpan {
 }
 
 /// What the factorisations of the last solve needed beyond plain elimination
-/// ([`IpmSolver::numerics`]): a health record for telemetry and tests. Each count is a sum
-/// over the solve's factorisations.
+/// ([`IpmSolver::numerics`]): a health record of the solve, for tests and diagnostics.
+/// Each count is a sum over the solve's factorisations.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Numerics {
     /// Numeric factorisations, including those repeated after the static regularisation
