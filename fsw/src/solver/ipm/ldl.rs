@@ -289,12 +289,9 @@ impl SocBlocks<'_> {
             let (Some(&eta), Some(&w0)) = (self.eta.get(k), self.w.get(c.start)) else {
                 continue;
             };
-            let e2 = eta * eta;
             if c.kind != super::Kind::Soc
                 || c.dim > SOC_CLOSED_MAX
-                || !(w0 * w0 >= SOC_CLOSED_MIN_W0SQ)
-                || !(e2 > 4.0 * self.reg)
-                || !e2.is_finite()
+                || !closed_form_in_range(w0, eta * eta, self.reg)
             {
                 continue;
             }
@@ -308,6 +305,13 @@ impl SocBlocks<'_> {
             }
         }
     }
+}
+
+/// The closed form's numeric conditions on a cone (scaling point's first entry `w0`,
+/// `e2 = η²`, static regularisation `reg`): `w₀² ≥` [`SOC_CLOSED_MIN_W0SQ`] and `η²` finite
+/// and above `4ε`. [`SocBlocks::active_rows`] and [`soc_row`] both test exactly this.
+fn closed_form_in_range(w0: f64, e2: f64, reg: f64) -> bool {
+    w0 * w0 >= SOC_CLOSED_MIN_W0SQ && e2 > 4.0 * reg && e2.is_finite()
 }
 
 /// Whether bit `k` of the bitset `bits` is set (false beyond its end).
@@ -473,7 +477,8 @@ fn soc_row<X: Idx>(
     row: &mut [f64],
 ) -> Option<f64> {
     let (first, q, eta, w) = sb.find(perm.get(k)?.at())?;
-    if !(w.first()? * w.first()? >= SOC_CLOSED_MIN_W0SQ) {
+    let e2 = eta * eta;
+    if !closed_form_in_range(*w.first()?, e2, sb.reg) {
         return None;
     }
     let local = |p: usize| block_pos(first, q, perm, p);
@@ -483,10 +488,6 @@ fn soc_row<X: Idx>(
     let mask = |p: usize| block_mask(first, q, perm, lp, li, p);
     let lk = local(k)?;
     let ek = mask(k)?;
-    let e2 = eta * eta;
-    if !(e2 > 4.0 * sb.reg) || !e2.is_finite() {
-        return None;
-    }
     let (a, b) = (e2 / (e2 - sb.reg), e2 / (e2 + sb.reg));
     let pk = pattern(k)?;
     // Every earlier sibling must itself have been isolated (then it got the closed form).
@@ -1060,16 +1061,10 @@ mod tests {
         }
     }
 
-    /// Entry `(r, c)` of a cone block `−η²(2wwᵀ − J) − εI` (`J = diag(−1, 1, …, 1)`).
+    /// Entry `(r, c)` of a cone block `−η²(2wwᵀ − J) − εI`, the solver's own entry
+    /// (`cones::soc_neg_h_entry`) minus the static regularisation.
     fn soc_entry(w: &[f64], eta: f64, eps: f64, r: usize, c: usize) -> f64 {
-        let j = if r != c {
-            0.0
-        } else if r == 0 {
-            -1.0
-        } else {
-            1.0
-        };
-        -eta * eta * (2.0 * w[r] * w[c] + j) - if r == c { eps } else { 0.0 }
+        super::super::cones::soc_neg_h_entry(w, eta * eta, r, c) - if r == c { eps } else { 0.0 }
     }
 
     /// A dense second-order-cone block `−η²(2wwᵀ − J) − εI` (one cone of dimension `q`, no
