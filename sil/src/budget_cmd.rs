@@ -207,6 +207,9 @@ pub struct PairedSolve {
     pub clarabel_ms: f64,
     /// Embedded interior-point iterations.
     pub embedded_iterations: u32,
+    /// The embedded solve started from the previous subproblem's solution (the solver's
+    /// warm start, `IpmSolver::set_warm_start`), not from the cold start.
+    pub embedded_warm_started: bool,
     /// Clarabel interior-point iterations.
     pub clarabel_iterations: u32,
     /// Clarabel as a parametric solver: data update and solve, its one setup per call
@@ -295,8 +298,19 @@ impl ConicSolver for Paired<'_> {
             })
         };
         let par = par?;
+        // Every repetition starts from the hint the planner passed (the previous
+        // subproblem's solution, which the embedded solver may warm-start from), not from
+        // the previous repetition's answer to this problem; restoring it is timed with the
+        // solve (three copies of the vectors, microseconds).
+        let hint = (x.to_vec(), s.to_vec(), z.to_vec());
         let emb = &mut *self.embedded;
-        let (emb_ms, info) = fastest(TIMING_REPS, || emb.solve(problem, x, s, z));
+        let (emb_ms, info) = fastest(TIMING_REPS, || {
+            x.copy_from_slice(&hint.0);
+            s.copy_from_slice(&hint.1);
+            z.copy_from_slice(&hint.2);
+            emb.solve(problem, x, s, z)
+        });
+        let warm_started = emb.numerics().warm_started;
         let info = info?;
         let cla = cla?;
         let rel = |other: &SolveInfo| {
@@ -310,6 +324,7 @@ impl ConicSolver for Paired<'_> {
             embedded_ms: emb_ms,
             clarabel_ms: cla_ms,
             embedded_iterations: info.iterations,
+            embedded_warm_started: warm_started,
             clarabel_iterations: cla.iterations,
             clarabel_parametric_ms: par_ms,
             clarabel_parametric_iterations: par.iterations,
@@ -366,6 +381,8 @@ pub struct SolverComparison {
     pub ratio_parametric_call: f64,
     /// Largest relative objective difference over the SOCPs both solved.
     pub max_rel_objective_diff: f64,
+    /// SOCPs the embedded solver warm-started from the previous one's solution.
+    pub embedded_warm_started: usize,
     /// Every SOCP of the call.
     pub solves: Vec<PairedSolve>,
 }
@@ -402,6 +419,7 @@ fn compare(nodes: usize, converged: bool, paired: Paired<'_>) -> SolverCompariso
         ratio_parametric_call: (par + par_setup) / (emb + setup),
         target_ratio: TARGET_SPEEDUP,
         max_rel_objective_diff: sv.iter().map(|p| p.rel_objective_diff).fold(0.0, f64::max),
+        embedded_warm_started: sv.iter().filter(|p| p.embedded_warm_started).count(),
         solves: paired.solves,
     }
 }
@@ -565,6 +583,13 @@ pub fn run(opts: &BudgetOptions) -> anyhow::Result<bool> {
             c.ratio_parametric_socp_max,
             c.clarabel_parametric_call_ms,
             c.ratio_parametric_call,
+        );
+        eprintln!(
+            "     embedded iterations {} (Clarabel {}), {} of {} SOCPs warm-started from the previous one",
+            c.solves.iter().map(|p| p.embedded_iterations).sum::<u32>(),
+            c.solves.iter().map(|p| p.clarabel_iterations).sum::<u32>(),
+            c.embedded_warm_started,
+            c.solves.len()
         );
     }
     let by_nodes = &report.solver_workspace_by_nodes;

@@ -38,6 +38,9 @@ fn main() {
         },
     };
     let mut e = Box::new(IpmSolver::<{ 1 << 18 }, { 1 << 18 }>::new());
+    // The repetitions solve one problem: each from the cold start (a repetition would
+    // otherwise warm-start from the previous one's solution).
+    e.set_warm_start(false);
     if let Ok(v) = std::env::var("AMALG") {
         let f: Vec<f64> = v.split(',').map(|t| t.trim().parse().unwrap()).collect();
         e.set_amalgamation(Amalgamation {

@@ -167,6 +167,8 @@ fn the_cone_blocks_closed_form_is_taken_near_the_optimum_and_can_be_switched_off
     let p = solve39();
     let c = clarabel(&p);
     let mut solver = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 17 }>::new());
+    // Both solves from the cold start (the second reuses the first's vectors).
+    solver.set_warm_start(false);
     let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
     assert_eq!(solver.numerics(), fsw::solver::Numerics::default());
     let on = solver.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();

@@ -385,6 +385,48 @@ pub(crate) fn margins(c: &ConeSpan, v: &[f64]) -> (f64, f64) {
     }
 }
 
+/// Moves a warm-start pair `(s, z)` of one cone into the interior: each pair's smaller
+/// member is raised until their product is at least `mu` (orthant rows entrywise; a
+/// second-order cone through its margins `u₀ − ‖u₁‖`, shifted along the identity). Members
+/// already large enough are kept, so a well-centred hint is unchanged. Zero-cone rows get
+/// `s = 0` and keep their `z`.
+pub(crate) fn warm_interior(c: &ConeSpan, s: &mut [f64], z: &mut [f64], mu: f64) {
+    let r = c.rows();
+    let (s, z) = (&mut s[r.clone()], &mut z[r]);
+    // The pair (a, b) of margins raised to a product of at least `mu`, neither below √mu
+    // when both start at zero; negative margins (outside the cone) count as zero.
+    let root = sqrt(mu);
+    let fix = |a: f64, b: f64| {
+        let (a, b) = (a.max(0.0), b.max(0.0));
+        let a2 = a.max(mu / b.max(root));
+        (a2, b.max(mu / a2.max(root)))
+    };
+    match c.kind {
+        Kind::Zero => s.fill(0.0),
+        Kind::Nonneg => {
+            for (si, zi) in s.iter_mut().zip(z.iter_mut()) {
+                (*si, *zi) = fix(*si, *zi);
+            }
+        }
+        Kind::Soc => {
+            let (ms, mz) = (soc_margin(s), soc_margin(z));
+            let (a, b) = fix(ms, mz);
+            if let (Some(s0), Some(z0)) = (s.first_mut(), z.first_mut()) {
+                *s0 += a - ms;
+                *z0 += b - mz;
+            }
+        }
+    }
+}
+
+/// `u₀ − ‖u₁‖` (negative outside the cone; 0 for an empty slice).
+fn soc_margin(u: &[f64]) -> f64 {
+    match u.split_first() {
+        Some((&u0, u1)) => u0 - sqrt(dot(u1, u1)),
+        None => 0.0,
+    }
+}
+
 /// Sets the zero-cone rows of `v` to exactly zero.
 pub(crate) fn zero_if_zero_cone(c: &ConeSpan, v: &mut [f64]) {
     if c.kind == Kind::Zero {

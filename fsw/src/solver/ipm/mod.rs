@@ -132,6 +132,19 @@ const RETRY_REG_FACTOR: f64 = 0.01;
 const MAX_STEP_FRACTION: f64 = 0.99;
 /// Steps shorter than this end the solve (insufficient progress).
 const MIN_TERMINATE_STEP: f64 = 1e-4;
+/// A warm-start hint ([`IpmSolver::set_warm_start`]) is used only when its relative dual
+/// residual on the new problem, `‖P x + Aᵀz + c‖∞` over the data and hint norms (the
+/// quantity the dual-feasibility test compares with `tol_feas`), is at most this. On the
+/// dumped SOCPs of a guidance call (K = 30 and 50) the previous subproblem's solution has a
+/// dual residual of 4e-2 to 1e-1 while the SCvx iterates still move (in experiments, taking
+/// such hints slowed those solves: up to 44 iterations against 17 to 27 from the cold
+/// start) and of 8e-7 to 2.2e-4 once they settle (11 to 15 iterations against 19 to 24,
+/// docs/solver.md, "Warm start").
+const WARM_MAX_RES_DUAL: f64 = 1e-3;
+/// Complementarity each primal-dual pair of an accepted hint is raised to (in the
+/// equilibrated problem), and the initial `κ` (`τ = 1`): the hint's active pairs have
+/// products near zero, which would block the first steps.
+const WARM_MU: f64 = 0.1;
 /// κ/τ above `1/TOL_KTRATIO · 1000` enables the infeasibility tests (Clarabel's rule).
 const TOL_KTRATIO: f64 = 1e-6;
 /// Clarabel's "reduced" tolerances used when the solve ends early.
@@ -526,6 +539,12 @@ pub struct Numerics {
     /// Of those rows, the pivots elimination would have lost (wrong sign or tiny): the
     /// closed form's rescues.
     pub rescued_pivots: u32,
+    /// The solve's answer comes from the caller's hint ([`IpmSolver::set_warm_start`]).
+    pub warm_started: bool,
+    /// A warm-started attempt ended short of `Solved` (without an infeasibility
+    /// certificate) and was discarded: the answer comes from the cold start that followed
+    /// (the other counts are that attempt's).
+    pub warm_discarded: bool,
 }
 
 /// Workspace sizes of a set-up problem (see [`IpmSolver::requirement`]).
@@ -602,6 +621,9 @@ pub struct IpmSolver<const F: usize, const I: usize> {
     closed_cones: bool,
     /// The last solve's factorisation record ([`Self::numerics`]).
     numerics: Numerics,
+    /// Whether the incoming `x`, `s`, `z` are tried as a starting point
+    /// ([`Self::set_warm_start`]).
+    warm_start: bool,
 }
 
 impl<const F: usize, const I: usize> Default for IpmSolver<F, I> {
@@ -671,8 +693,25 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
                 regularised_pivots: 0,
                 closed_form_rows: 0,
                 rescued_pivots: 0,
+                warm_started: false,
+                warm_discarded: false,
             },
+            warm_start: true,
         }
+    }
+
+    /// Whether a solve tries the `x`, `s`, `z` it is given as its starting point (the
+    /// default, `true`), or ignores them and starts from Clarabel's symmetric
+    /// initialisation (`false`). A hint is used only when it is finite, has a nonzero `z`
+    /// and its relative dual residual on the problem being solved is at most 1e-4 (the
+    /// solution of a nearby problem, e.g. the previous SCvx subproblem once the iterates
+    /// settle). Its conic pairs are then moved into the interior so that each has a
+    /// complementarity of at least 0.1 in the equilibrated problem; anything else starts
+    /// cold, exactly as with `false`. The answer is the problem's solution either way, to
+    /// the tolerances; only the path, and so the iteration count, differs.
+    /// [`Numerics::warm_started`] reports which start a solve took.
+    pub fn set_warm_start(&mut self, on: bool) {
+        self.warm_start = on;
     }
 
     /// What the factorisations of the last solve needed beyond plain elimination:
@@ -861,7 +900,8 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
             b: problem.b,
             cones: problem.cones,
         };
-        let mut st = State {
+        let closed_cones = self.closed_cones;
+        let fresh = || State {
             lay,
             pr: &scaled,
             settings,
@@ -874,11 +914,52 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
             normq: norm_inf(problem.c),
             nreg: 0,
             rescued: 0,
-            closed_cones: self.closed_cones,
+            closed_cones,
             identity: true,
             numerics: Numerics::default(),
         };
-        let out = st.run(&mut fw, &mut iw, li);
+        let mut st = fresh();
+        // A warm-start hint, in the equilibrated variables: x̂ = D⁻¹x, ŝ = E s, ẑ = c E⁻¹ z
+        // (the inverse of the extraction below). [`State::run`] decides whether to use it.
+        let hint = self.warm_start
+            && xo
+                .iter()
+                .chain(so.iter())
+                .chain(zo.iter())
+                .all(|v| v.is_finite())
+            && zo.iter().any(|&v| v != 0.0);
+        if hint {
+            for ((v, &h), d) in fw.x.iter_mut().zip(xo.iter()).zip(dsc.iter()) {
+                *v = h / d;
+            }
+            for (((sv, zv), (&sh, &zh)), e) in
+                fw.s.iter_mut()
+                    .zip(fw.z.iter_mut())
+                    .zip(so.iter().zip(zo.iter()))
+                    .zip(esc.iter())
+            {
+                *sv = sh * e;
+                *zv = zh * cscale / e;
+            }
+        }
+        let mut out = st.run(&mut fw, &mut iw, li, hint);
+        // A warm-started solve that ends short of `Solved` without a certificate is not
+        // trusted: the solve is repeated from the cold start, whose answer is returned (the
+        // iterations count both attempts). A warm start can cost time, never the status.
+        if st.numerics.warm_started
+            && matches!(
+                out.status,
+                SolveStatus::AlmostSolved
+                    | SolveStatus::MaxIterations
+                    | SolveStatus::NumericalError
+            )
+        {
+            let warm_iterations = out.iterations;
+            st = fresh();
+            out = st.run(&mut fw, &mut iw, li, false);
+            out.iterations = out.iterations.saturating_add(warm_iterations);
+            st.numerics.warm_discarded = true;
+        }
         self.numerics = st.numerics;
         // Back to the original variables: x = D x̂, s = E⁻¹ ŝ, z = E ẑ / c.
         for (v, d) in fw.x.iter_mut().zip(dsc.iter()) {
@@ -2185,16 +2266,40 @@ impl State<'_, '_> {
     }
 
     /// The interior-point iteration.
-    fn run(&mut self, fw: &mut FWs<'_>, iw: &mut IWs<'_>, li: &mut [u32]) -> Outcome {
-        let (n, m) = (self.lay.n, self.lay.m);
+    /// The interior-point method: the initial point (the caller's hint when `hint` and its
+    /// dual residual allow, else the cold start), then the iterations.
+    fn run(&mut self, fw: &mut FWs<'_>, iw: &mut IWs<'_>, li: &mut [u32], hint: bool) -> Outcome {
         let fail = |it: u32, tau: f64| Outcome {
             status: SolveStatus::NumericalError,
             iterations: it,
             tau,
         };
-        // Initial point: identity scaling, two solves (Clarabel's symmetric initialisation).
+        let nu = self.degree(iw.cones);
+        let warm = hint && {
+            let _ = self.residuals(fw, 1.0, 1.0);
+            self.info.res_dual <= WARM_MAX_RES_DUAL
+        };
+        self.numerics.warm_started = warm;
+        let (tau, kappa) = if warm {
+            for c in self.cones(iw.cones) {
+                cones::warm_interior(&c, fw.s, fw.z, WARM_MU);
+            }
+            (1.0f64, WARM_MU)
+        } else {
+            if !self.cold_start(fw, iw, li, nu) {
+                return fail(0, 1.0);
+            }
+            (1.0f64, 1.0f64)
+        };
+        self.iterate(fw, iw, li, nu, tau, kappa)
+    }
+
+    /// Clarabel's symmetric initialisation: identity scaling, two solves. False on a failed
+    /// factorisation or solve.
+    fn cold_start(&mut self, fw: &mut FWs<'_>, iw: &mut IWs<'_>, li: &mut [u32], nu: f64) -> bool {
+        let (n, m) = (self.lay.n, self.lay.m);
         if !self.factor(fw, iw, li, true) {
-            return fail(0, 1.0);
+            return false;
         }
         // K [x; −s] = [0; b] and K [·; z] = [−c; 0], as one two-column solve.
         fw.rhs[..n].fill(0.0);
@@ -2202,18 +2307,30 @@ impl State<'_, '_> {
         self.put_neg_sc(&mut fw.xz1[..n]);
         fw.xz1[n..].fill(0.0);
         if !self.kkt_solve2(fw, iw, li, self.unsure()) {
-            return fail(0, 1.0);
+            return false;
         }
         fw.x.copy_from_slice(&fw.rhs[..n]);
         for i in 0..m {
             fw.s[i] = -fw.rhs[n + i];
         }
         fw.z.copy_from_slice(&fw.xz1[n..]);
-        let nu = self.degree(iw.cones);
         shift_to_interior(self, iw.cones, fw.s, nu);
         shift_to_interior(self, iw.cones, fw.z, nu);
-        let (mut tau, mut kappa) = (1.0f64, 1.0f64);
+        true
+    }
 
+    /// The interior-point iterations from the initial point in `fw` and `(τ, κ)`.
+    #[allow(clippy::too_many_arguments)]
+    fn iterate(
+        &mut self,
+        fw: &mut FWs<'_>,
+        iw: &mut IWs<'_>,
+        li: &mut [u32],
+        nu: f64,
+        mut tau: f64,
+        mut kappa: f64,
+    ) -> Outcome {
+        let (n, m) = (self.lay.n, self.lay.m);
         let st = self.settings;
         let mut iter: u32 = 0;
         let mut status: Option<SolveStatus>;

@@ -293,6 +293,8 @@ fn resolve_is_deterministic_and_uses_new_values() {
         cones: &[Cone::SecondOrder(3)],
     };
     let mut solver = Small::new();
+    // The re-solves below reuse `s` and `z`: cold starts, so that they are comparable.
+    solver.set_warm_start(false);
     let (mut x1, mut s, mut z) = ([0.0; 2], [0.0; 3], [0.0; 3]);
     let i1 = solver.solve(&p, &mut x1, &mut s, &mut z).unwrap();
     let mut x2 = [0.0; 2];
