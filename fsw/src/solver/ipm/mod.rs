@@ -28,7 +28,11 @@
 //!   infeasibility certificates, "almost" tolerances on early exit), and its return to the
 //!   previous iterate when a step wrecks the residuals, applied to steps computed on a
 //!   dynamically regularised factorisation from an iterate that meets the "almost"
-//!   tolerances (`docs/solver.md`, "Robustness at large K").
+//!   tolerances (`docs/solver.md`, "Robustness at large K");
+//! - a warm start from the `x`, `s`, `z` the caller passes in, when they are the solution of
+//!   a nearby problem (their dual residual on this one at most 1e-3), as the previous SCvx
+//!   subproblem's is once the iterates settle; any other hint starts cold, and a warm
+//!   attempt that ends short of `Solved` is repeated cold ([`IpmSolver::set_warm_start`]).
 //!
 //! ## Memory
 //! All memory is two arrays inside the solver, `F` doubles and `I` 32-bit integers, fixed at
