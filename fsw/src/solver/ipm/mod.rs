@@ -707,13 +707,15 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
     /// Whether a solve tries the `x`, `s`, `z` it is given as its starting point (the
     /// default, `true`), or ignores them and starts from Clarabel's symmetric
     /// initialisation (`false`). A hint is used only when it is finite, has a nonzero `z`
-    /// and its relative dual residual on the problem being solved is at most 1e-4 (the
+    /// and its relative dual residual on the problem being solved is at most 1e-3 (the
     /// solution of a nearby problem, e.g. the previous SCvx subproblem once the iterates
     /// settle). Its conic pairs are then moved into the interior so that each has a
     /// complementarity of at least 0.1 in the equilibrated problem; anything else starts
     /// cold, exactly as with `false`. The answer is the problem's solution either way, to
     /// the tolerances; only the path, and so the iteration count, differs.
-    /// [`Numerics::warm_started`] reports which start a solve took.
+    /// A warm-started solve that ends `AlmostSolved`, `MaxIterations` or `NumericalError`
+    /// is repeated from the cold start, whose answer is returned. [`Numerics::warm_started`]
+    /// and [`Numerics::warm_discarded`] report which start a solve took.
     pub fn set_warm_start(&mut self, on: bool) {
         self.warm_start = on;
     }
@@ -2269,7 +2271,6 @@ impl State<'_, '_> {
         a
     }
 
-    /// The interior-point iteration.
     /// The interior-point method: the initial point (the caller's hint when `hint` and its
     /// dual residual allow, else the cold start), then the iterations.
     fn run(&mut self, fw: &mut FWs<'_>, iw: &mut IWs<'_>, li: &mut [u32], hint: bool) -> Outcome {
@@ -2324,7 +2325,6 @@ impl State<'_, '_> {
     }
 
     /// The interior-point iterations from the initial point in `fw` and `(τ, κ)`.
-    #[allow(clippy::too_many_arguments)]
     fn iterate(
         &mut self,
         fw: &mut FWs<'_>,
