@@ -15,9 +15,15 @@ use fsw::solver::{
 use sil::fly_cmd::{EmbeddedSolver, load_scenario};
 use std::path::PathBuf;
 
+/// The solver flown.
+enum Backend {
+    Embedded(Box<EmbeddedSolver>),
+    Clarabel(ClarabelSolver),
+}
+
 /// The SIL embedded solver (or Clarabel), writing the problems it does not solve to `dir`.
 struct Dumping {
-    inner: Box<dyn ConicSolver + Send>,
+    inner: Backend,
     /// Replays each written file on a fresh embedded solver (not for Clarabel).
     replay: bool,
     /// The embedded solver's closed-form cone blocks (for the replays too).
@@ -36,14 +42,25 @@ impl ConicSolver for Dumping {
         s: &mut [f64],
         z: &mut [f64],
     ) -> Result<SolveInfo, ProblemError> {
-        let r = self.inner.solve(problem, x, s, z);
+        // The hint the solver may warm-start from, kept for the replay.
+        let hint = (x.to_vec(), s.to_vec(), z.to_vec());
+        let (r, numerics) = match &mut self.inner {
+            Backend::Embedded(e) => (e.solve(problem, x, s, z), e.numerics()),
+            Backend::Clarabel(c) => (c.solve(problem, x, s, z), Default::default()),
+        };
         if let Ok(info) = &r {
-            *self
-                .tally
-                .lock()
-                .unwrap()
-                .entry(format!("{:?}", info.status))
-                .or_default() += 1;
+            let mut tally = self.tally.lock().unwrap();
+            *tally.entry(format!("{:?}", info.status)).or_default() += 1;
+            // The embedded solver's warm starts, and the warm attempts it repeated cold.
+            for (key, on) in [
+                ("warm_started", numerics.warm_started),
+                ("warm_discarded", numerics.warm_discarded),
+            ] {
+                if on {
+                    *tally.entry(key.to_string()).or_default() += 1;
+                }
+            }
+            drop(tally);
             if info.status != SolveStatus::Solved {
                 let name = format!("socp_{:04}_{:?}.cbf", self.calls, info.status);
                 let text = tools::socp::cbf::write(problem).expect("CBF of a valid problem");
@@ -54,10 +71,10 @@ impl ConicSolver for Dumping {
                     return r;
                 }
                 // The file must reproduce the in-flight solve: read it back and solve it on
-                // a fresh solver (the status, iterations and objective bits must agree).
+                // a fresh solver from the same hint (the status, iterations and objective
+                // bits must agree).
                 let back = tools::socp::cbf::parse(&text).expect("the CBF just written");
-                let (mut x2, mut s2, mut z2) =
-                    (vec![0.0; x.len()], vec![0.0; s.len()], vec![0.0; z.len()]);
+                let (mut x2, mut s2, mut z2) = hint;
                 let mut fresh = Box::new(EmbeddedSolver::new());
                 fresh.set_cone_closed_form(self.closed_form);
                 let again = fresh
@@ -111,11 +128,11 @@ fn main() {
             Scvx::new(g),
             Dumping {
                 inner: if clarabel {
-                    Box::new(ClarabelSolver::default()) as Box<dyn ConicSolver + Send>
+                    Backend::Clarabel(ClarabelSolver::default())
                 } else {
                     let mut e = Box::new(EmbeddedSolver::new());
                     e.set_cone_closed_form(closed_form);
-                    e
+                    Backend::Embedded(e)
                 },
                 replay: !clarabel,
                 closed_form,
