@@ -28,7 +28,7 @@ use fsw::solver::{
     ClarabelParametric, ClarabelSolver, ConicProblem, ConicSolver, ProblemError, SolveInfo,
     SolveStatus, SolverSettings,
 };
-use fsw::traj::{Trajectory, TrajectoryPlanner};
+use fsw::traj::{PlannerState, Trajectory, TrajectoryPlanner};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -67,6 +67,10 @@ pub struct BudgetReport {
     pub cycle_slips: [u32; 4],
     /// Embedded solver against the Clarabel adapter on one cold guidance call per node count.
     pub solver_comparison: Vec<SolverComparison>,
+    /// The same on the next call, one guidance update period later (from the first plan's
+    /// state at that time), as the flight makes it: the planner, both solvers and the
+    /// embedded solver's hint carried over, no setup left to pay.
+    pub solver_comparison_next_call: Vec<SolverComparison>,
     /// The embedded solver's workspace for the nominal guidance problem at every node count
     /// the planner accepts (`MIN_NODES..=MAX_NODES`), from its setup alone.
     pub solver_workspace_by_nodes: Vec<NodeWorkspace>,
@@ -385,17 +389,27 @@ pub struct SolverComparison {
     pub embedded_warm_started: usize,
     /// Every SOCP of the call.
     pub solves: Vec<PairedSolve>,
+    /// The call's planner time, s (0 for the first call).
+    pub call_time_s: f64,
 }
 
-fn compare(nodes: usize, converged: bool, paired: Paired<'_>) -> SolverComparison {
+/// The comparison of the call just made through `paired` (its solves and setup times are
+/// taken out, so `paired` can time the next call).
+fn compare(
+    nodes: usize,
+    converged: bool,
+    call_time_s: f64,
+    paired: &mut Paired<'_>,
+) -> SolverComparison {
     let size = paired.size;
-    let sv = &paired.solves;
+    let solves = std::mem::take(&mut paired.solves);
+    let sv = &solves;
     let count = sv.len().max(1) as f64;
     let emb: f64 = sv.iter().map(|p| p.embedded_ms).sum();
     let cla: f64 = sv.iter().map(|p| p.clarabel_ms).sum();
-    let setup = paired.setup_ms.unwrap_or(0.0);
+    let setup = paired.setup_ms.take().unwrap_or(0.0);
     let par: f64 = sv.iter().map(|p| p.clarabel_parametric_ms).sum();
-    let par_setup = paired.parametric_setup_ms.unwrap_or(0.0);
+    let par_setup = paired.parametric_setup_ms.take().unwrap_or(0.0);
     let ratios = sv.iter().map(|p| p.clarabel_ms / p.embedded_ms);
     let par_ratios = sv.iter().map(|p| p.clarabel_parametric_ms / p.embedded_ms);
     SolverComparison {
@@ -420,7 +434,8 @@ fn compare(nodes: usize, converged: bool, paired: Paired<'_>) -> SolverCompariso
         target_ratio: TARGET_SPEEDUP,
         max_rel_objective_diff: sv.iter().map(|p| p.rel_objective_diff).fold(0.0, f64::max),
         embedded_warm_started: sv.iter().filter(|p| p.embedded_warm_started).count(),
-        solves: paired.solves,
+        call_time_s,
+        solves,
     }
 }
 
@@ -439,6 +454,7 @@ pub fn measure() -> anyhow::Result<BudgetReport> {
     put("bus_receiver", size_of::<fsw::bus::Receiver>());
 
     let mut comparisons = Vec::new();
+    let mut next_calls = Vec::new();
     // The solver workspace the nominal guidance problem needs at K = 30 (the default) and
     // K = 50 (issue 9 reports both), from one cold call with the solver comparison, and at the
     // planner's largest node count, which the SIL workspace is sized for, from the sweep over
@@ -451,6 +467,7 @@ pub fn measure() -> anyhow::Result<BudgetReport> {
         let flight = from_scenario(&sc)?;
         let settings = flight.guidance;
         let state = sc.initial_state();
+        let period_s = sc.guidance.update_period_s;
         let (needed, comparison) = std::thread::scope(|scope| {
             std::thread::Builder::new()
                 .stack_size(256 << 20)
@@ -469,12 +486,28 @@ pub fn measure() -> anyhow::Result<BudgetReport> {
                         size: (0, 0),
                     };
                     let report = planner.plan(&state, &mut paired, &mut out);
-                    let cmp = compare(nodes, report.converged, paired);
-                    (solver.requirement().bytes(), Some(cmp))
+                    let first = compare(nodes, report.converged, 0.0, &mut paired);
+                    // The next call, from the plan's state one update period later.
+                    let next = out.sample(state.t_s + period_s).map(|node| {
+                        let later = PlannerState {
+                            t_s: node.t_s,
+                            r_i_m: node.r_i_m,
+                            v_i_mps: node.v_i_mps,
+                            mass_kg: node.mass_kg,
+                        };
+                        let mut again = Trajectory::new();
+                        let report = planner.plan(&later, &mut paired, &mut again);
+                        compare(nodes, report.converged, later.t_s, &mut paired)
+                    });
+                    drop(paired);
+                    (solver.requirement().bytes(), Some((first, next)))
                 })
                 .map(|h| h.join().unwrap_or((0, None)))
         })?;
-        comparisons.extend(comparison);
+        if let Some((first, next)) = comparison {
+            comparisons.push(first);
+            next_calls.extend(next);
+        }
         // No successful setup (a refused problem or a failed thread) reports 0, which a
         // limit would pass: refuse it instead.
         if needed == 0 {
@@ -512,6 +545,7 @@ pub fn measure() -> anyhow::Result<BudgetReport> {
         timing_ms: timing,
         cycle_slips: core::array::from_fn(|k| t.rate_groups[k].slips),
         solver_comparison: comparisons,
+        solver_comparison_next_call: next_calls,
         solver_workspace_by_nodes: by_nodes,
         exceeded: Vec::new(),
     })
@@ -556,13 +590,49 @@ pub fn run(opts: &BudgetOptions) -> anyhow::Result<bool> {
         "cycle slips (control, mode, telemetry, guidance): {:?}",
         report.cycle_slips
     );
+    for (title, calls) in [
+        ("one cold guidance call", &report.solver_comparison),
+        (
+            "the next call, one update period later",
+            &report.solver_comparison_next_call,
+        ),
+    ] {
+        eprintln!("solver, {title} (host wall clock, not gated; target {TARGET_SPEEDUP}x)");
+        print_comparisons(calls);
+    }
+    let by_nodes = &report.solver_workspace_by_nodes;
+    let marks: Vec<String> = MEMORY_MARKS_KIB
+        .iter()
+        .map(|&kib| match largest_nodes_within(by_nodes, kib) {
+            Some(k) => format!("{kib} KiB: K <= {k}"),
+            None => format!("{kib} KiB: none"),
+        })
+        .collect();
     eprintln!(
-        "solver, one cold guidance call (host wall clock, not gated; target {TARGET_SPEEDUP}x)"
+        "solver workspace by node count (nominal guidance SOCP): {}",
+        marks.join(", ")
     );
+    let sample: Vec<String> = by_nodes
+        .iter()
+        .filter(|r| r.nodes % 10 == 0 || r.nodes == by_nodes.last().map_or(0, |l| l.nodes))
+        .map(|r| format!("K {} {:.0} KiB", r.nodes, r.bytes as f64 / 1024.0))
+        .collect();
+    eprintln!("  {}", sample.join(", "));
+    for e in &report.exceeded {
+        eprintln!("BUDGET EXCEEDED: {e}");
+    }
+    if opts.json {
+        println!("{}", serde_json::to_string(&report)?);
+    }
+    Ok(report.exceeded.is_empty())
+}
+
+/// The human summary's rows of solver comparisons.
+fn print_comparisons(calls: &[SolverComparison]) {
     eprintln!(
         "  K  SOCPs  embedded ms/SOCP  Clarabel ms/SOCP  ratio/SOCP    embedded ms/call  Clarabel ms/call  ratio/call  max rel obj diff"
     );
-    for c in &report.solver_comparison {
+    for c in calls {
         eprintln!(
             "  {:<2} {:>5}  {:>16.2}  {:>16.2}  {:>4.2}-{:<4.2}x  {:>16.1}  {:>16.1}  {:>9.2}x  {:>16.1e}",
             c.nodes,
@@ -592,31 +662,6 @@ pub fn run(opts: &BudgetOptions) -> anyhow::Result<bool> {
             c.solves.len()
         );
     }
-    let by_nodes = &report.solver_workspace_by_nodes;
-    let marks: Vec<String> = MEMORY_MARKS_KIB
-        .iter()
-        .map(|&kib| match largest_nodes_within(by_nodes, kib) {
-            Some(k) => format!("{kib} KiB: K <= {k}"),
-            None => format!("{kib} KiB: none"),
-        })
-        .collect();
-    eprintln!(
-        "solver workspace by node count (nominal guidance SOCP): {}",
-        marks.join(", ")
-    );
-    let sample: Vec<String> = by_nodes
-        .iter()
-        .filter(|r| r.nodes % 10 == 0 || r.nodes == by_nodes.last().map_or(0, |l| l.nodes))
-        .map(|r| format!("K {} {:.0} KiB", r.nodes, r.bytes as f64 / 1024.0))
-        .collect();
-    eprintln!("  {}", sample.join(", "));
-    for e in &report.exceeded {
-        eprintln!("BUDGET EXCEEDED: {e}");
-    }
-    if opts.json {
-        println!("{}", serde_json::to_string(&report)?);
-    }
-    Ok(report.exceeded.is_empty())
 }
 
 #[cfg(test)]

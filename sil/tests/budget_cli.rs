@@ -84,9 +84,23 @@ fn committed_budgets_hold_and_a_tight_limit_fails() {
     }
 
     // The solver comparison: one cold guidance call per node count, every SOCP solved by
-    // both backends on the same problem. The times are reported, never asserted; what is
-    // asserted is that the comparison is of equal answers on the flight's problems.
-    let cmp = report["solver_comparison"].as_array().unwrap();
+    // both backends on the same problem, and the next call one update period later. The
+    // times are reported, never asserted; what is asserted is that the comparison is of
+    // equal answers on the flight's problems.
+    check_comparisons(&report["solver_comparison"], false);
+    check_comparisons(&report["solver_comparison_next_call"], true);
+
+    let tight = budget_with("[memory_bytes]\ntrajectory_table = 100\n");
+    assert_eq!(tight.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&tight.stderr).contains("BUDGET EXCEEDED: trajectory_table"));
+
+    let unknown = budget_with("[memory_bytes]\nno_such_item = 100\n");
+    assert_eq!(unknown.status.code(), Some(2));
+}
+
+/// The checks of one `solver_comparison` array (`next`: the next call's).
+fn check_comparisons(cmp: &serde_json::Value, next: bool) {
+    let cmp = cmp.as_array().unwrap();
     let nodes: Vec<u64> = cmp.iter().map(|c| c["nodes"].as_u64().unwrap()).collect();
     assert_eq!(nodes, [30, 50]);
     for c in cmp {
@@ -123,7 +137,10 @@ fn committed_budgets_hold_and_a_tight_limit_fails() {
         let setup = c["embedded_setup_ms"].as_f64().unwrap();
         let call_e = c["embedded_call_ms"].as_f64().unwrap();
         let call_c = c["clarabel_call_ms"].as_f64().unwrap();
-        assert!(setup > 0.0 && (call_e - emb - setup).abs() <= 1e-9 * call_e);
+        // The first call pays the embedded setup; the next finds the pattern set up (its
+        // figure is the pattern check).
+        assert!(setup > 0.0, "K = {k}: setup {setup} ms");
+        assert!((call_e - emb - setup).abs() <= 1e-9 * call_e);
         assert!((call_c - cla).abs() <= 1e-9 * call_c);
         // A per-call ratio is the quotient of its call figures; its per-SOCP range is ordered.
         let ratios = |key: &str, call: f64| {
@@ -137,14 +154,21 @@ fn committed_budgets_hold_and_a_tight_limit_fails() {
         // Parametric Clarabel: one setup for the call (its pattern is fixed), then updates.
         let par_setup = c["clarabel_parametric_setup_ms"].as_f64().unwrap();
         let call_p = c["clarabel_parametric_call_ms"].as_f64().unwrap();
-        assert!(par_setup > 0.0 && (call_p - par - par_setup).abs() <= 1e-9 * call_p);
+        assert_eq!(par_setup > 0.0, !next, "K = {k}: setup {par_setup} ms");
+        assert!((call_p - par - par_setup).abs() <= 1e-9 * call_p);
+        // The next call starts one update period (10 s) later, and its subproblems are
+        // warm-started from the previous solutions (the first from the last call's).
+        let t = c["call_time_s"].as_f64().unwrap();
+        let warm = c["embedded_warm_started"].as_u64().unwrap();
+        if next {
+            assert_eq!(t, 10.0, "K = {k}");
+            assert!(warm >= 1, "K = {k}: no SOCP warm-started");
+        } else {
+            assert_eq!(t, 0.0, "K = {k}");
+            // The first SOCP has no hint.
+            assert!(!solves[0]["embedded_warm_started"].as_bool().unwrap());
+            assert!((warm as usize) < solves.len());
+        }
         ratios("parametric_", call_p);
     }
-
-    let tight = budget_with("[memory_bytes]\ntrajectory_table = 100\n");
-    assert_eq!(tight.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&tight.stderr).contains("BUDGET EXCEEDED: trajectory_table"));
-
-    let unknown = budget_with("[memory_bytes]\nno_such_item = 100\n");
-    assert_eq!(unknown.status.code(), Some(2));
 }
