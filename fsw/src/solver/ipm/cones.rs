@@ -391,8 +391,6 @@ pub(crate) fn margins(c: &ConeSpan, v: &[f64]) -> (f64, f64) {
 /// already large enough are kept, so a well-centred hint is unchanged. Zero-cone rows get
 /// `s = 0` and keep their `z`.
 pub(crate) fn warm_interior(c: &ConeSpan, s: &mut [f64], z: &mut [f64], mu: f64) {
-    let r = c.rows();
-    let (s, z) = (&mut s[r.clone()], &mut z[r]);
     // The pair (a, b) of margins raised to a product of at least `mu`, neither below √mu
     // when both start at zero; negative margins (outside the cone) count as zero.
     let root = sqrt(mu);
@@ -402,28 +400,18 @@ pub(crate) fn warm_interior(c: &ConeSpan, s: &mut [f64], z: &mut [f64], mu: f64)
         (a2, b.max(mu / a2.max(root)))
     };
     match c.kind {
-        Kind::Zero => s.fill(0.0),
+        Kind::Zero => s[c.rows()].fill(0.0),
         Kind::Nonneg => {
-            for (si, zi) in s.iter_mut().zip(z.iter_mut()) {
+            for (si, zi) in s[c.rows()].iter_mut().zip(z[c.rows()].iter_mut()) {
                 (*si, *zi) = fix(*si, *zi);
             }
         }
         Kind::Soc => {
-            let (ms, mz) = (soc_margin(s), soc_margin(z));
+            let (ms, mz) = (margins(c, s).0, margins(c, z).0);
             let (a, b) = fix(ms, mz);
-            if let (Some(s0), Some(z0)) = (s.first_mut(), z.first_mut()) {
-                *s0 += a - ms;
-                *z0 += b - mz;
-            }
+            s[c.start] += a - ms;
+            z[c.start] += b - mz;
         }
-    }
-}
-
-/// `u₀ − ‖u₁‖` (negative outside the cone; 0 for an empty slice).
-fn soc_margin(u: &[f64]) -> f64 {
-    match u.split_first() {
-        Some((&u0, u1)) => u0 - sqrt(dot(u1, u1)),
-        None => 0.0,
     }
 }
 
