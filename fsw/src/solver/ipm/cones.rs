@@ -427,6 +427,64 @@ pub(crate) fn zero_if_zero_cone(c: &ConeSpan, v: &mut [f64]) {
 mod tests {
     use super::*;
 
+    /// `warm_interior` on random pairs, inside and outside their cones: afterwards both
+    /// members are interior with a margin product of at least `mu`, only the first entry of
+    /// a second-order cone moves, and a pair that met this already is left as it was.
+    #[test]
+    fn warm_interior_raises_each_pair_to_the_complementarity_floor() {
+        let mut rnd = crate::solver::ipm::testgen::uniform(0x5eed_0024);
+        let mu = 0.1;
+        let (mut moved, mut kept) = (0, 0);
+        for case in 0..3000 {
+            let kind = [Kind::Soc, Kind::Nonneg, Kind::Zero][case % 3];
+            let dim = 1 + (rnd() * 8.0) as usize + usize::from(kind == Kind::Soc);
+            let c = ConeSpan {
+                kind,
+                start: 0,
+                dim,
+            };
+            let scale = [1e-4, 0.3, 10.0][(case / 3) % 3];
+            let mut draw = || -> std::vec::Vec<f64> {
+                (0..dim).map(|_| scale * (2.0 * rnd() - 0.5)).collect()
+            };
+            let (s0, z0) = (draw(), draw());
+            let (mut s, mut z) = (s0.clone(), z0.clone());
+            warm_interior(&c, &mut s, &mut z, mu);
+            let floor = mu * (1.0 - 1e-12);
+            match kind {
+                Kind::Zero => {
+                    assert!(s.iter().all(|&v| v == 0.0));
+                    assert_eq!(z, z0);
+                }
+                Kind::Nonneg => {
+                    for i in 0..dim {
+                        assert!(s[i] > 0.0 && z[i] > 0.0 && s[i] * z[i] >= floor);
+                        if s0[i] > 0.0 && z0[i] > 0.0 && s0[i] * z0[i] >= mu {
+                            assert_eq!((s[i], z[i]), (s0[i], z0[i]));
+                            kept += 1;
+                        } else {
+                            moved += 1;
+                        }
+                    }
+                }
+                Kind::Soc => {
+                    let (ms, mz) = (margins(&c, &s).0, margins(&c, &z).0);
+                    assert!(ms > 0.0 && mz > 0.0 && ms * mz >= floor, "{ms} {mz}");
+                    assert_eq!(s[1..], s0[1..]);
+                    assert_eq!(z[1..], z0[1..]);
+                    let (ms0, mz0) = (margins(&c, &s0).0, margins(&c, &z0).0);
+                    if ms0 > 0.0 && mz0 > 0.0 && ms0 * mz0 >= mu {
+                        assert_eq!((s[0], z[0]), (s0[0], z0[0]));
+                        kept += 1;
+                    } else {
+                        moved += 1;
+                    }
+                }
+            }
+        }
+        assert!(moved > 500 && kept > 100, "moved {moved}, kept {kept}");
+    }
+
     #[test]
     fn nt_scaling_maps_z_to_lambda_and_s() {
         let c = ConeSpan {
