@@ -155,22 +155,21 @@ fn hints_that_carry_no_information_start_cold_bit_for_bit() {
         *v += 1e-6 * v.abs().max(1.0) * noise(i);
     }
     let cold = solve_cold(&q);
-    // The fixture's solution with `z` tripled: `Aᵀz + c` becomes about `−2c`, a dual
-    // residual of order 1.
+    // The fixture's solution, and two hints made from it.
     let mut solver = Box::new(Solver::new());
-    let (x, s, mut z) = solution(&p);
-    z.iter_mut().for_each(|v| *v *= 3.0);
-    let far = solve_from(&mut solver, &q, (&x, &s, &z));
-    // The fixture's solution with one NaN.
-    let (x1, mut s1, z1) = solution(&p);
-    s1[3] = f64::NAN;
-    let nan = solve_from(&mut solver, &q, (&x1, &s1, &z1));
-    // The fixture's solution, taken as shown below, with the warm start off.
-    let (x2, s2, z2) = solution(&p);
+    let (x, s, z) = solution(&p);
+    // `z` tripled: `Aᵀz + c` becomes about `−2c`, a dual residual of order 1.
+    let z3: Vec<f64> = z.iter().map(|v| 3.0 * v).collect();
+    let far = solve_from(&mut solver, &q, (&x, &s, &z3));
+    // One NaN.
+    let mut s_nan = s.clone();
+    s_nan[3] = f64::NAN;
+    let nan = solve_from(&mut solver, &q, (&x, &s_nan, &z));
+    // The solution itself, taken as shown below, with the warm start off.
     solver.set_warm_start(false);
-    let off = solve_from(&mut solver, &q, (&x2, &s2, &z2));
+    let off = solve_from(&mut solver, &q, (&x, &s, &z));
     solver.set_warm_start(true);
-    let taken = solve_from(&mut solver, &q, (&x2, &s2, &z2));
+    let taken = solve_from(&mut solver, &q, (&x, &s, &z));
     assert!(taken.warm);
     assert_eq!(taken.info.status, SolveStatus::Solved);
     assert!(rel(taken.info.objective, cold.info.objective) < 1e-6);
