@@ -586,7 +586,8 @@ impl Scvx {
         &self.stats
     }
 
-    /// Forgets the previous solution (the next call starts cold).
+    /// Forgets the previous solution: the next call starts from a fresh guess and its first
+    /// subproblem offers the solver no starting point.
     pub fn reset_warm_start(&mut self) {
         self.prev_valid = false;
     }
@@ -912,6 +913,17 @@ impl Scvx {
         self.cur = 0;
         if !self.initial_guess(state, &sc, &nd, &x0si) {
             return self.fail(GuidanceStatus::InvalidInput);
+        }
+        // The solver is offered the previous subproblem's solution as its starting point
+        // (`x`, `s`, `z` below, kept between solves). Across calls that is right only when
+        // this call continues the previous plan: a call from a fresh guess (the first one,
+        // after `reset_warm_start` or `configure`, with `warm_start` off, or once the
+        // previous plan is too short) offers no solution, so its first subproblem starts
+        // cold, as it would in a new planner.
+        if !self.stats.warm_started {
+            self.xs.fill(0.0);
+            self.ss.fill(0.0);
+            self.zs.fill(0.0);
         }
         // Sparsity pattern (once per call), then the reference discretisation.
         let n = super::socp::vars(k);

@@ -396,7 +396,9 @@ pub struct GuidanceSettings {
     pub max_iterations: usize,
     /// RK4 substeps per interval of the discretisation.
     pub substeps: usize,
-    /// Start from the previous solution shifted in time when one exists.
+    /// Start from the previous solution shifted in time when one exists. Off, every call
+    /// starts from a fresh guess and offers its first subproblem no solver starting point
+    /// (the subproblems after the first are still offered their predecessor's solution).
     pub warm_start: bool,
 }
 

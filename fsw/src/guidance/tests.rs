@@ -741,3 +741,92 @@ fn consecutive_failed_subproblems_end_the_call_after_the_limit() {
         assert_eq!(out, before, "the previous trajectory must stay");
     });
 }
+
+/// The embedded solver, recording for every solve whether the planner offered it a starting
+/// point (a nonzero `z`, what the solver's warm start needs) and whether the solver took it.
+struct HintSpy {
+    inner: Box<crate::solver::IpmSolver<104_600, 78_800>>,
+    offered: Vec<bool>,
+    taken: Vec<bool>,
+}
+
+impl crate::solver::ConicSolver for HintSpy {
+    fn solve(
+        &mut self,
+        problem: &crate::solver::ConicProblem<'_>,
+        x: &mut [f64],
+        s: &mut [f64],
+        z: &mut [f64],
+    ) -> Result<crate::solver::SolveInfo, crate::solver::ProblemError> {
+        self.offered.push(z.iter().any(|&v| v != 0.0));
+        let info = self.inner.solve(problem, x, s, z);
+        self.taken.push(self.inner.numerics().warm_started);
+        info
+    }
+}
+
+/// The planner's solver starting points: the subproblems of one call are offered their
+/// predecessor's solution, a call that continues the previous plan offers its first
+/// subproblem the previous call's last one, and a call from a fresh guess (the first, after
+/// `reset_warm_start`, and every call with `warm_start` off) offers none, so that it starts
+/// cold as in a new planner.
+#[test]
+fn only_a_call_that_continues_the_plan_offers_the_solver_the_previous_solution() {
+    big_stack(|| {
+        let s = GuidanceSettings::paper_default();
+        let mut p = planner(s);
+        let mut spy = HintSpy {
+            inner: Box::new(crate::solver::IpmSolver::new()),
+            offered: Vec::new(),
+            taken: Vec::new(),
+        };
+        let call = |p: &mut Scvx, spy: &mut HintSpy, state: &PlannerState, what: &str| {
+            spy.offered.clear();
+            spy.taken.clear();
+            let mut plan = Trajectory::new();
+            let rep = p.plan(state, spy, &mut plan);
+            assert!(rep.converged, "{what}: {rep:?}");
+            assert!(
+                spy.offered.len() >= 2,
+                "{what}: {} solves",
+                spy.offered.len()
+            );
+            assert!(
+                spy.offered[1..].iter().all(|&o| o),
+                "{what}: later subproblems {:?}",
+                spy.offered
+            );
+            println!("{what}: offered {:?}, taken {:?}", spy.offered, spy.taken);
+            (
+                plan,
+                spy.offered[0],
+                spy.taken[0],
+                p.last_call().warm_started,
+            )
+        };
+        let (plan, offered, taken, warm) = call(&mut p, &mut spy, &paper_state(), "first call");
+        assert!(!offered && !taken && !warm);
+        let n: Node = plan.sample(10.0).unwrap();
+        let later = PlannerState {
+            t_s: 10.0,
+            r_i_m: n.r_i_m,
+            v_i_mps: n.v_i_mps,
+            mass_kg: n.mass_kg,
+        };
+        let (_, offered, taken, warm) = call(&mut p, &mut spy, &later, "next call");
+        assert!(warm && offered && taken, "{offered} {taken} {warm}");
+        p.reset_warm_start();
+        let (_, offered, taken, warm) = call(&mut p, &mut spy, &later, "after the reset");
+        assert!(!offered && !taken && !warm);
+        // Guidance warm start off: every call from a fresh guess, none offered a start.
+        let off = GuidanceSettings {
+            warm_start: false,
+            ..s
+        };
+        p.configure(off).unwrap();
+        for what in ["warm start off, first", "warm start off, second"] {
+            let (_, offered, taken, warm) = call(&mut p, &mut spy, &later, what);
+            assert!(!offered && !taken && !warm, "{what}");
+        }
+    });
+}
