@@ -26,6 +26,8 @@ fn main() {
     );
     let _profiler = dhat::Profiler::builder().testing().build();
     let mut e = Box::new(IpmSolver::<{ 1 << 18 }, { 1 << 18 }>::new());
+    // It solves from the vectors Clarabel's solve wrote: cold starts, as in `tools socp`.
+    e.set_warm_start(false);
     for f in &files {
         let p = tools::socp::cbf::parse(&std::fs::read_to_string(f).unwrap()).unwrap();
         let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);

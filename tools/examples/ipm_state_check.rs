@@ -8,6 +8,8 @@ fn main() {
     let qp = problems::powered_descent_qp(30, 2);
     let mut a = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 18 }>::new());
     let mut b = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 18 }>::new());
+    // `x`, `s`, `z` hold the first solve's answer when `b` solves the LP: cold starts only.
+    b.set_warm_start(false);
     let (mut x, mut s, mut z) = (vec![0.0; lp.n], vec![0.0; lp.m], vec![0.0; lp.m]);
     let fresh = a.solve(&lp.view(), &mut x, &mut s, &mut z).unwrap();
     let (mut x2, mut s2, mut z2) = (vec![0.0; qp.n], vec![0.0; qp.m], vec![0.0; qp.m]);

@@ -16,6 +16,8 @@ fn main() {
         "k", "status", "objective", "s'z", "r_prim", "r_dual"
     );
     let mut solver = Box::new(Embedded::new());
+    // Each solve must start where the first did, not from the previous one's answer.
+    solver.set_warm_start(false);
     for k in 1..=200 {
         solver.settings.max_iter = k;
         let info = solver.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();

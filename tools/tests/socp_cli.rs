@@ -153,3 +153,29 @@ fn dump_guidance_writes_readable_cbf_files() {
     assert!(v["relative_objective_difference"].as_f64().unwrap() < 1e-6);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `tools socp --bench` times cold solves: its repetitions re-solve each SOCP with the
+/// vectors of the previous solve, which the warm start would take as its starting point
+/// (then a repetition ends in fewer iterations and the ratio is of another computation).
+/// The binary checks that every timed repetition repeats the first solve and fails
+/// otherwise, so here it must succeed, on the guidance SOCPs and the synthetic family.
+#[test]
+fn bench_repetitions_repeat_the_cold_solve() {
+    for extra in [&[][..], &["--synthetic", "--instances", "1"][..]] {
+        let out = tools()
+            .args(["socp", "--bench", "--nodes", "10", "--reps", "2", "--json"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{extra:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let rows: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let row = &rows[0];
+        assert_eq!(row["nodes"], 10, "{extra:?}");
+        assert!(row["iter_embedded"].as_f64().unwrap() >= 5.0, "{row}");
+        assert!(row["embedded_ms"].as_f64().unwrap() > 0.0, "{row}");
+    }
+}

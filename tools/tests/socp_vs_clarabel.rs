@@ -320,6 +320,7 @@ fn powered_descent_family_matches_clarabel() {
             );
             // With the control-effort term the minimiser is unique: compare solutions.
             let p = problems::powered_descent_qp(k, seed);
+            let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
             let info = solver.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
             let c = clarabel(&p);
             assert_eq!(info.status, SolveStatus::Solved, "QP K = {k}");
@@ -367,6 +368,7 @@ fn supernodal_factor_solves_the_random_and_powered_descent_problems() {
         assert!(sn.requirement().supernodal, "{tag}");
         widths.0 += sn.supernode_widths().sum::<usize>();
         widths.1 += sn.requirement().supernodes;
+        let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
         let r = sc.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
         let want = known.unwrap_or(r.objective);
         if e.status != SolveStatus::Solved || r.status != SolveStatus::Solved {
@@ -438,6 +440,7 @@ fn dense_block_socps_take_the_supernodal_factor_and_match_clarabel() {
             req.sn_flop_width >= 16 && req.max_supernode >= n / 2,
             "{tag}: {req:?}"
         );
+        let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
         let r = sc.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
         assert!(!sc.requirement().supernodal);
         let c = clarabel(&p);

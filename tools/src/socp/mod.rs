@@ -346,9 +346,40 @@ fn clarabel_direct(p: &ConicProblem<'_>) -> (f64, f64, u32, f64) {
     )
 }
 
+/// The benchmarks' embedded solver: warm start off. Their repetitions re-solve one problem
+/// with the vectors of the previous solve, whose solution the warm start would otherwise
+/// take as its starting point; the timed solves are cold, as Clarabel's are. (`sil budget`
+/// times the flight's warm-started sequence.)
+fn cold_embedded() -> Box<Embedded> {
+    let mut e = Box::new(Embedded::new());
+    e.set_warm_start(false);
+    e
+}
+
+/// A timed repetition must repeat the first solve: the same iterations and objective (the
+/// solver is deterministic), else the timings are of some other computation.
+fn same_solve(first: &SolveInfo, rep: &SolveInfo) -> Result<()> {
+    if rep.iterations != first.iterations || rep.objective.to_bits() != first.objective.to_bits() {
+        bail!(
+            "a timed repetition took {} iterations (objective {}) where the first solve took {} ({})",
+            rep.iterations,
+            rep.objective,
+            first.iterations,
+            first.objective
+        );
+    }
+    Ok(())
+}
+
+/// Resets `e` to a fresh [`cold_embedded`] solver in place (the next solve sets up again).
+fn reset_cold(e: &mut Embedded) {
+    *e = Embedded::new();
+    e.set_warm_start(false);
+}
+
 fn bench(args: &SocpArgs) -> Result<()> {
     let mut rows = Vec::new();
-    let mut solver = Box::new(Embedded::new());
+    let mut solver = cold_embedded();
     for &k in &args.nodes {
         let mut acc = BenchRow {
             nodes: k,
@@ -377,7 +408,7 @@ fn bench(args: &SocpArgs) -> Result<()> {
             let view = p.view();
             let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
             // Fresh pattern: force a setup, timed once.
-            *solver = Embedded::new();
+            reset_cold(&mut solver);
             let t0 = Instant::now();
             let info = solver
                 .solve(&view, &mut x, &mut s, &mut z)
@@ -393,7 +424,7 @@ fn bench(args: &SocpArgs) -> Result<()> {
                     .solve(&view, &mut x, &mut s, &mut z)
                     .map_err(|e| anyhow::anyhow!("{e}"))?;
                 best = best.min(t0.elapsed().as_secs_f64());
-                std::hint::black_box(i2);
+                same_solve(&info, &i2)?;
             }
             let (mut cs_best, mut ct_best, mut cit, mut cobj) =
                 (f64::INFINITY, f64::INFINITY, 0, 0.0);
@@ -432,7 +463,7 @@ fn bench(args: &SocpArgs) -> Result<()> {
             .collect();
         let (mut best_e, mut best_c) = (f64::INFINITY, f64::INFINITY);
         for _ in 0..args.reps.clamp(1, 5) {
-            *solver = Embedded::new();
+            reset_cold(&mut solver);
             let t0 = Instant::now();
             for p in &call {
                 let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
@@ -627,7 +658,7 @@ fn bench_guidance(args: &SocpArgs) -> Result<()> {
             },
             ..fsw::solver::ipm::Amalgamation::DEFAULT
         };
-        let mut solver = Box::new(Embedded::new());
+        let mut solver = cold_embedded();
         solver.set_amalgamation(rule);
         let nsocp = call.problems.len();
         let mut row = GuidanceBenchRow {
@@ -680,7 +711,7 @@ fn bench_guidance(args: &SocpArgs) -> Result<()> {
                     .solve(&view, &mut x, &mut s, &mut z)
                     .map_err(|e| anyhow::anyhow!("{e}"))?;
                 best = best.min(t0.elapsed().as_secs_f64());
-                std::hint::black_box(i2);
+                same_solve(&info, &i2)?;
             }
             let (mut cs_best, mut ct_best, mut cit, mut cobj) =
                 (f64::INFINITY, f64::INFINITY, 0, 0.0);
@@ -713,7 +744,7 @@ fn bench_guidance(args: &SocpArgs) -> Result<()> {
         // The call's SOCPs in sequence: embedded sets up once, the adapter every time.
         let (mut best_e, mut best_c) = (f64::INFINITY, f64::INFINITY);
         for _ in 0..reps.clamp(1, 5) {
-            *solver = Embedded::new();
+            reset_cold(&mut solver);
             solver.set_amalgamation(rule);
             let t0 = Instant::now();
             for p in &call.problems {
