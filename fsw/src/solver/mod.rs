@@ -105,6 +105,13 @@ pub struct SolveInfo {
 /// `x` (length `n`), `s` and `z` (length `m`) receive the primal solution, the slacks and
 /// the dual variables. Their contents are meaningful only when the returned status
 /// [`SolveStatus::is_usable`].
+///
+/// On entry they may hold a starting point, which a backend may use or ignore: the
+/// embedded solver tries it ([`IpmSolver::set_warm_start`], on by default, taken only when
+/// it is close to dual feasible), Clarabel ignores it. A caller that re-solves a problem
+/// with the vectors of an earlier solve therefore starts from that solve's answer; one that
+/// wants a solve independent of them passes a zero `z` (never taken) or switches the warm
+/// start off.
 pub trait ConicSolver {
     /// Solves `problem`. Returns `Err` only when the problem description itself is invalid
     /// (dimensions, cone sizes, non-finite data) or does not fit the backend's workspace.
