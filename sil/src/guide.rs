@@ -266,6 +266,7 @@ fn solve_once(
                     "virtual_control": r.virtual_control,
                     "defect": r.defect,
                     "accepted": r.accepted,
+                    "outside_trust_region": r.outside_trust_region,
                     "solve_ms": t,
                 })
             })

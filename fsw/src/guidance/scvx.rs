@@ -75,6 +75,9 @@ pub struct IterationRecord {
     pub objective: f64,
     /// Candidate accepted as the new reference.
     pub accepted: bool,
+    /// The solution left the subproblem's trust region (by more than 1e-4 of the radius):
+    /// not a solution, counted as a failed subproblem whatever `solver_status` says.
+    pub outside_trust_region: bool,
 }
 
 impl IterationRecord {
@@ -88,6 +91,7 @@ impl IterationRecord {
         defect: 0.0,
         objective: 0.0,
         accepted: false,
+        outside_trust_region: false,
     };
 }
 
@@ -250,6 +254,17 @@ const FILTER_DEFECT_FACTOR: f64 = 100.0;
 /// this multiple of `vc_tol` returns that iterate as converged (the defect is relative to the
 /// distance to the target: 10 x 1e-6 is 0.3 m at 30 km).
 const STALL_DEFECT_FACTOR: f64 = 10.0;
+
+/// A subproblem solution is checked against its own trust region, a hard constraint of the
+/// subproblem (`‖(x_j, u_j) − ref_j‖ ≤ radius` at every node): one that leaves it by more
+/// than this fraction of the radius (plus [`TRUST_CHECK_ABS`]) is not a solution, whatever
+/// the solver's status says, and counts as a failed subproblem. A solver that declares
+/// `Solved` from a diverged iterate (relative residuals and gap small because the iterate's
+/// norm is huge) is caught here. The solvers' feasibility tolerance (1e-8, relative) is
+/// far inside it.
+const TRUST_CHECK_REL: f64 = 1e-4;
+/// See [`TRUST_CHECK_REL`] (nondimensional units).
+const TRUST_CHECK_ABS: f64 = 1e-6;
 
 /// Stagnation exit: a call whose subproblems have needed virtual control above
 /// `STAGNATION_VC_FACTOR * vc_tol` for `STAGNATION_WINDOW` solved subproblems without the
@@ -753,6 +768,32 @@ impl Scvx {
         sample_ok
     }
 
+    /// The largest distance `‖(x_j, u_j) − ref_j‖` over the nodes between the subproblem's
+    /// solution (in `xs`) and iterate `which` (its reference): what the trust region bounds.
+    /// NaN when the solution holds one.
+    fn largest_node_step(&self, k: usize, which: usize) -> f64 {
+        let refi = &self.iter[which];
+        let mut largest: f64 = 0.0;
+        for j in 0..k {
+            let mut sq = 0.0;
+            for i in 0..NX {
+                let d = self.xs[col_x(j) + i] - refi.x[j][i];
+                sq += d * d;
+            }
+            for i in 0..NU {
+                let d = self.xs[col_u(j) + i] - refi.u[j][i];
+                sq += d * d;
+            }
+            let n = libm::sqrt(sq);
+            largest = if n > largest || n.is_nan() {
+                n
+            } else {
+                largest
+            };
+        }
+        largest
+    }
+
     /// Re-centres the aerodynamic cones on the airspeed of iterate `which`.
     fn update_cone(&mut self, nd: &Nd, which: usize) {
         if let Some(aero) = &nd.aero {
@@ -1011,7 +1052,13 @@ impl Scvx {
                 radius,
                 ..IterationRecord::EMPTY
             };
-            if !info.status.is_usable() || !self.xs[..n_vars].iter().all(|v| v.is_finite()) {
+            let node_step = self.largest_node_step(k, cur);
+            let inside = node_step <= radius * (1.0 + TRUST_CHECK_REL) + TRUST_CHECK_ABS;
+            rec.outside_trust_region = !inside;
+            if !info.status.is_usable()
+                || !self.xs[..n_vars].iter().all(|v| v.is_finite())
+                || !inside
+            {
                 solver_failures += 1;
                 self.stats.log[iter_no] = rec;
                 // A subproblem that fails around an accepted, dynamically feasible iterate
@@ -1034,7 +1081,7 @@ impl Scvx {
             solver_failures = 0;
             // Candidate from the solution vector.
             let mut step: f64 = 0.0;
-            let mut step_node2: f64 = 0.0;
+            let step_node2 = node_step;
             let mut vc: f64 = 0.0;
             let mut lin_cost = 0.0;
             for (cj, xj) in self.c_base[..n_vars].iter().zip(&self.xs[..n_vars]) {
@@ -1048,22 +1095,16 @@ impl Scvx {
                     (&b[0], &mut a[0])
                 };
                 for j in 0..k {
-                    let mut sq = 0.0;
                     for i in 0..NX {
                         let v = self.xs[col_x(j) + i];
-                        let d = v - refi.x[j][i];
-                        step = step.max(d.abs());
-                        sq += d * d;
+                        step = step.max((v - refi.x[j][i]).abs());
                         candi.x[j][i] = v;
                     }
                     for i in 0..NU {
                         let v = self.xs[col_u(j) + i];
-                        let d = v - refi.u[j][i];
-                        step = step.max(d.abs());
-                        sq += d * d;
+                        step = step.max((v - refi.u[j][i]).abs());
                         candi.u[j][i] = v;
                     }
-                    step_node2 = step_node2.max(libm::sqrt(sq));
                 }
                 let s = self.xs[col_sigma(k)];
                 step = step.max((s - refi.sigma).abs());

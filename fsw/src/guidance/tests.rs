@@ -830,3 +830,58 @@ fn only_a_call_that_continues_the_plan_offers_the_solver_the_previous_solution()
         }
     });
 }
+
+/// A backend that solves each subproblem with Clarabel, then scales its answer by 1000 and
+/// keeps the `Solved` status: what a solver that declares convergence from a diverged
+/// iterate (small relative residuals because the iterate's norm is huge) hands back.
+struct Diverged {
+    inner: ClarabelSolver,
+    calls: usize,
+}
+
+impl crate::solver::ConicSolver for Diverged {
+    fn solve(
+        &mut self,
+        problem: &crate::solver::ConicProblem<'_>,
+        x: &mut [f64],
+        s: &mut [f64],
+        z: &mut [f64],
+    ) -> Result<crate::solver::SolveInfo, crate::solver::ProblemError> {
+        self.calls += 1;
+        let info = self.inner.solve(problem, x, s, z)?;
+        for v in x.iter_mut() {
+            *v *= 1e3;
+        }
+        Ok(info)
+    }
+}
+
+/// The planner checks each subproblem's answer against the subproblem's own trust region:
+/// a `Solved` answer that leaves it is a failed subproblem (the call ends after the failure
+/// limit and the previous trajectory stays), while every answer of a sound solver is inside.
+#[test]
+fn a_solved_answer_outside_its_trust_region_is_a_failed_subproblem() {
+    big_stack(|| {
+        let s = GuidanceSettings::paper_default();
+        let (mut p, mut out) = planned(s);
+        let sound = p.last_call().records();
+        assert!(!sound.is_empty());
+        assert!(sound.iter().all(|r| !r.outside_trust_region), "{sound:?}");
+        let before = out.clone();
+        let mut bad = Diverged {
+            inner: clarabel(),
+            calls: 0,
+        };
+        let rep = p.plan(&paper_state(), &mut bad, &mut out);
+        assert!(!rep.converged);
+        assert_eq!(rep.status_code, GuidanceStatus::SolverFailure as u8);
+        assert_eq!(bad.calls, scvx::SUBPROBLEM_FAILURE_LIMIT);
+        let log = p.last_call().records();
+        assert_eq!(log.len(), scvx::SUBPROBLEM_FAILURE_LIMIT);
+        for r in log {
+            assert_eq!(r.solver_status, crate::solver::SolveStatus::Solved);
+            assert!(r.outside_trust_region && !r.accepted, "{r:?}");
+        }
+        assert_eq!(out, before, "the previous trajectory must stay");
+    });
+}
