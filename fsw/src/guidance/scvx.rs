@@ -1052,13 +1052,16 @@ impl Scvx {
                 radius,
                 ..IterationRecord::EMPTY
             };
-            let node_step = self.largest_node_step(k, cur);
-            let inside = node_step <= radius * (1.0 + TRUST_CHECK_REL) + TRUST_CHECK_ABS;
-            rec.outside_trust_region = !inside;
-            if !info.status.is_usable()
-                || !self.xs[..n_vars].iter().all(|v| v.is_finite())
-                || !inside
-            {
+            let usable = info.status.is_usable() && self.xs[..n_vars].iter().all(|v| v.is_finite());
+            let node_step = if usable {
+                self.largest_node_step(k, cur)
+            } else {
+                f64::NAN
+            };
+            let outside =
+                usable && !(node_step <= radius * (1.0 + TRUST_CHECK_REL) + TRUST_CHECK_ABS);
+            rec.outside_trust_region = outside;
+            if !usable || outside {
                 solver_failures += 1;
                 self.stats.log[iter_no] = rec;
                 // A subproblem that fails around an accepted, dynamically feasible iterate
