@@ -661,6 +661,10 @@ fn print_comparisons(calls: &[SolverComparison]) {
             c.embedded_warm_started,
             c.solves.len()
         );
+        eprintln!(
+            "     setups in the call figures: embedded {:.2} ms, parametric Clarabel {:.2} ms",
+            c.embedded_setup_ms, c.clarabel_parametric_setup_ms
+        );
     }
 }
 
