@@ -719,26 +719,41 @@ impl crate::solver::ConicSolver for AlwaysInfeasible {
     }
 }
 
+/// Plans from the paper state with `solver`, after `p` planned `out`: the call must end
+/// `SolverFailure` once [`scvx::SUBPROBLEM_FAILURE_LIMIT`] subproblems in a row failed (one
+/// SCvx iteration and one log record each), and leave the previous trajectory as it was.
+fn fails_after_the_limit_keeping_the_plan<S: crate::solver::ConicSolver>(
+    p: &mut Scvx,
+    out: &mut Trajectory,
+    solver: &mut S,
+) -> crate::traj::PlanReport {
+    let before = out.clone();
+    let rep = p.plan(&paper_state(), solver, out);
+    assert!(!rep.converged);
+    assert_eq!(rep.status_code, GuidanceStatus::SolverFailure as u8);
+    assert_eq!(p.last_call().iterations, scvx::SUBPROBLEM_FAILURE_LIMIT);
+    assert_eq!(
+        p.last_call().records().len(),
+        scvx::SUBPROBLEM_FAILURE_LIMIT
+    );
+    assert_eq!(*out, before, "the previous trajectory must stay");
+    rep
+}
+
 #[test]
 fn consecutive_failed_subproblems_end_the_call_after_the_limit() {
     big_stack(|| {
         let s = GuidanceSettings::paper_default();
         let (mut p, mut out) = planned(s);
-        let before = out.clone();
         let mut failing = AlwaysInfeasible { calls: 0 };
-        let rep = p.plan(&paper_state(), &mut failing, &mut out);
-        let call = p.last_call();
-        assert!(!rep.converged);
-        assert_eq!(rep.status_code, GuidanceStatus::SolverFailure as u8);
+        let rep = fails_after_the_limit_keeping_the_plan(&mut p, &mut out, &mut failing);
         // Two subproblems, no more: the second one halves the trust radius of the first.
+        assert_eq!(scvx::SUBPROBLEM_FAILURE_LIMIT, 2);
         assert_eq!(failing.calls, scvx::SUBPROBLEM_FAILURE_LIMIT);
-        assert_eq!(call.iterations, scvx::SUBPROBLEM_FAILURE_LIMIT);
-        let log = call.records();
-        assert_eq!(log.len(), 2);
+        let log = p.last_call().records();
         assert_eq!(log[0].radius, s.trust_radius0);
         assert_eq!(log[1].radius, s.trust_radius0 / s.trust_shrink);
         assert_eq!(rep.solver_iterations, 14);
-        assert_eq!(out, before, "the previous trajectory must stay");
     });
 }
 
@@ -867,21 +882,15 @@ fn a_solved_answer_outside_its_trust_region_is_a_failed_subproblem() {
         let sound = p.last_call().records();
         assert!(!sound.is_empty());
         assert!(sound.iter().all(|r| !r.outside_trust_region), "{sound:?}");
-        let before = out.clone();
         let mut bad = Diverged {
             inner: clarabel(),
             calls: 0,
         };
-        let rep = p.plan(&paper_state(), &mut bad, &mut out);
-        assert!(!rep.converged);
-        assert_eq!(rep.status_code, GuidanceStatus::SolverFailure as u8);
+        fails_after_the_limit_keeping_the_plan(&mut p, &mut out, &mut bad);
         assert_eq!(bad.calls, scvx::SUBPROBLEM_FAILURE_LIMIT);
-        let log = p.last_call().records();
-        assert_eq!(log.len(), scvx::SUBPROBLEM_FAILURE_LIMIT);
-        for r in log {
+        for r in p.last_call().records() {
             assert_eq!(r.solver_status, crate::solver::SolveStatus::Solved);
             assert!(r.outside_trust_region && !r.accepted, "{r:?}");
         }
-        assert_eq!(out, before, "the previous trajectory must stay");
     });
 }
