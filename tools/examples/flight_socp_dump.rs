@@ -6,7 +6,8 @@
 //! (the built-in default scenario when no file is given). `--clarabel` flies Clarabel
 //! instead, to compare the status tallies (its problems are written but not replayed);
 //! `--no-closed-form` flies the embedded solver with its cone blocks eliminated
-//! (`IpmSolver::set_cone_closed_form(false)`, replays included).
+//! (`IpmSolver::set_cone_closed_form(false)`, replays included). The last line tallies the
+//! solves by status, the warm starts and the iterations over the flight.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 use fsw::guidance::Scvx;
 use fsw::solver::{
@@ -51,6 +52,8 @@ impl ConicSolver for Dumping {
         if let Ok(info) = &r {
             let mut tally = self.tally.lock().unwrap();
             *tally.entry(format!("{:?}", info.status)).or_default() += 1;
+            // The iterations, summed over the flight's solves.
+            *tally.entry("iterations".to_string()).or_default() += info.iterations as usize;
             // The embedded solver's warm starts, and the warm attempts it repeated cold.
             for (key, on) in [
                 ("warm_started", numerics.warm_started),
