@@ -154,6 +154,46 @@ fn an_undone_step_is_retried_with_a_smaller_static_regularisation() {
     );
 }
 
+/// Late iterations of hard flight solves (docs/solver.md, "Performance", part 26): two SOCPs
+/// of the 350-flight sweep, written by `flight_socp_dump`, that the solver solves and that
+/// part 26's variants with fewer equilibration passes lost:
+/// - `rlv-reference`, K = 40, thrust rate limit off, solve 62: `NumericalError` with five or
+///   seven passes (the primal residual grows from 2e-8 to 1.9e-2 over the last four
+///   iterations);
+/// - `paper-actual`, K = 50, glide slope off, solve 41: `AlmostSolved` with five passes.
+///
+/// Both must end `Solved` with Clarabel's objective, from the cold start.
+#[test]
+fn hard_flight_solves_near_the_optimum_end_solved_like_clarabel() {
+    let mut solver = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 17 }>::new());
+    solver.set_warm_start(false);
+    for name in [
+        "rlv_reference_k40_no_rate_limit_solve62.cbf",
+        "paper_actual_k50_no_glide_slope_solve41.cbf",
+    ] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data")
+            .join(name);
+        let p = tools::socp::cbf::parse(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
+        let e = solver.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
+        let c = clarabel(&p);
+        assert_eq!(
+            c.status,
+            SolveStatus::Solved,
+            "{name}: Clarabel {:?}",
+            c.status
+        );
+        assert_eq!(e.status, SolveStatus::Solved, "{name}: embedded {e:?}");
+        assert!(
+            rel(e.objective, c.objective) < 1e-6,
+            "{name}: {} vs {}",
+            e.objective,
+            c.objective
+        );
+    }
+}
+
 /// The cone blocks' closed form at work inside the solver (docs/solver.md, "Robustness",
 /// part 11, and "Performance", part 23), read from [`IpmSolver::numerics`]. On solve 39 of
 /// the off-nominal flight (the fixture above) the late factorisations factor cone rows in
