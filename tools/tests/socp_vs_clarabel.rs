@@ -123,8 +123,14 @@ fn a_step_that_improves_one_residual_is_not_undone() {
 /// the solve goes on and ends `Solved`, as Clarabel does, with the same objective and solution.
 /// Solve 39 of the off-nominal flight `rlv-reference` at K = 20, kept as a fixture.
 fn solve39() -> OwnedProblem {
+    fixture("rlv_reference_k20_solve39.cbf")
+}
+
+/// A CBF fixture of `tests/data`.
+fn fixture(name: &str) -> OwnedProblem {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/rlv_reference_k20_solve39.cbf");
+        .join("tests/data")
+        .join(name);
     let text = std::fs::read_to_string(&path).unwrap();
     tools::socp::cbf::parse(&text).unwrap()
 }
@@ -171,10 +177,7 @@ fn hard_flight_solves_near_the_optimum_end_solved_like_clarabel() {
         "rlv_reference_k40_no_rate_limit_solve62.cbf",
         "paper_actual_k50_no_glide_slope_solve41.cbf",
     ] {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("tests/data")
-            .join(name);
-        let p = tools::socp::cbf::parse(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let p = fixture(name);
         let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
         let e = solver.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
         let c = clarabel(&p);
