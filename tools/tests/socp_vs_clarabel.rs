@@ -22,64 +22,69 @@ type Small = IpmSolver<32768, 65536>;
 /// Solution agreement (scaled by `max(1, ‖x_ref‖∞)`). The 1e-8 stopping tolerances do not
 /// imply 1e-5 in `x` on every problem: at default tolerances Clarabel's own solution is up to
 /// 3.4e-5 from its 1e-12 one on the powered-descent QPs. The embedded solution must be
-/// within 1e-5 of the reference, or within twice Clarabel's own distance to it (plus 1e-6):
-/// as accurate as Clarabel at the same tolerances, up to the factor by which the accuracy of
-/// an interior-point solution stopped at 1e-8 varies with the last iterate. Measured worst
-/// case: powered-descent QP K = 30 seed 2, embedded 1.55e-5, Clarabel 8.3e-6.
-fn x_ok(emb: &[f64], cla: &[f64], reference: &[f64], scale: f64) -> bool {
-    let d_e = max_diff(emb, reference);
-    d_e < 1e-5 * scale || d_e <= 2.0 * max_diff(cla, reference) + 1e-6 * scale
+/// within 1e-5 of the reference, or as accurate as Clarabel at the same tolerances: within
+/// twice Clarabel's own distance to it (plus 1e-6), that distance taken at the duality gap
+/// `sᵀz` the embedded solve stopped at. Where the minimiser is weakly determined the distance
+/// to it scales as the square root of the gap (the objective's error is quadratic in the
+/// distance): over the last iterations of the powered-descent QP at K = 50 the embedded
+/// solver's distance over `√(sᵀz)` is 0.031–0.042, Clarabel's 0.033 at its last one
+/// (docs/solver.md, part 27). Both solvers stop at the first iterate inside the tolerances, so
+/// their gaps differ by up to one iteration's reduction; a solution stopped one iteration
+/// earlier, at a 4× larger gap, is allowed twice the distance (√4), no more. Measured worst
+/// case: powered-descent QP K = 50 seed 2, embedded 3.2e-5 at `sᵀz` = 6.0e-7, Clarabel
+/// 1.25e-5 at 1.5e-7 (ratio 2.6 against the allowed 2·√4.1 = 4.0).
+fn x_ok(emb: &Sol, cla: &Sol, reference: &[f64], scale: f64) -> bool {
+    let d_e = max_diff(&emb.x, reference);
+    let at_gap = if cla.gap > 0.0 && emb.gap > cla.gap {
+        (emb.gap / cla.gap).sqrt()
+    } else {
+        1.0
+    };
+    d_e < 1e-5 * scale || d_e <= 2.0 * max_diff(&cla.x, reference) * at_gap + 1e-6 * scale
 }
 
+#[derive(Debug)]
 struct Sol {
     status: SolveStatus,
     objective: f64,
     x: Vec<f64>,
     iterations: u32,
+    /// The duality gap `sᵀz` of the returned point.
+    gap: f64,
 }
 
-fn embedded(solver: &mut Small, p: &OwnedProblem) -> Sol {
+impl Sol {
+    fn of(info: &fsw::solver::SolveInfo, x: Vec<f64>, s: &[f64], z: &[f64]) -> Self {
+        Sol {
+            status: info.status,
+            objective: info.objective,
+            x,
+            iterations: info.iterations,
+            gap: s.iter().zip(z).map(|(a, b)| a * b).sum(),
+        }
+    }
+}
+
+fn embedded(solver: &mut impl ConicSolver, p: &OwnedProblem) -> Sol {
     let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
     let info = solver.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
-    Sol {
-        status: info.status,
-        objective: info.objective,
-        x,
-        iterations: info.iterations,
-    }
+    Sol::of(&info, x, &s, &z)
 }
 
 fn clarabel(p: &OwnedProblem) -> Sol {
-    let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
-    let info = ClarabelSolver::new(SolverSettings::default())
-        .solve(&p.view(), &mut x, &mut s, &mut z)
-        .unwrap();
-    Sol {
-        status: info.status,
-        objective: info.objective,
-        x,
-        iterations: info.iterations,
-    }
+    embedded(&mut ClarabelSolver::new(SolverSettings::default()), p)
 }
 
 fn clarabel_tight(p: &OwnedProblem) -> Sol {
-    let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
     let tight = SolverSettings {
         tol_gap_abs: 1e-12,
         tol_gap_rel: 1e-12,
         tol_feas: 1e-12,
         ..SolverSettings::default()
     };
-    let info = ClarabelSolver::new(tight)
-        .solve(&p.view(), &mut x, &mut s, &mut z)
-        .unwrap();
-    assert!(info.status.is_usable());
-    Sol {
-        status: info.status,
-        objective: info.objective,
-        x,
-        iterations: info.iterations,
-    }
+    let t = embedded(&mut ClarabelSolver::new(tight), p);
+    assert!(t.status.is_usable());
+    t
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -95,22 +100,33 @@ fn norm_inf(a: &[f64]) -> f64 {
 }
 
 /// The undo rule (docs/solver.md, "Stopping") leaves a step alone that makes one residual
-/// worse while the other improves. On this problem (n = 3, m = 23) the 6th step is computed on
-/// a dynamically regularised factorisation from an iterate meeting the reduced tolerances;
-/// it takes the relative primal residual from 2.1e-10 to 2.6e-8 and the dual one down 16×.
-/// Undoing it, as the rule did before issue 9 part 10 narrowed it, ends the solve
-/// `AlmostSolved` after 5 iterations; kept, the solve ends `Solved` after 7. The case needs the
-/// eliminated cone blocks of part 10, so the solver runs without part 11's closed form here
-/// (with it, the solve needs no undo and ends `Solved` after 8 iterations).
+/// more than 100× worse while the other improves. On this QP with second-order cones (n = 15,
+/// m = 23, unique optimum) one watched step does that: computed on a factorisation with
+/// dynamically regularised or rescued pivots from an iterate meeting the reduced
+/// tolerances. Kept, the solve ends `Solved` after 10 iterations; undone, as the rule did
+/// before issue 9 part 10 narrowed it, it ended `AlmostSolved` after 8 (measured in part 27
+/// with the old rule restored). [`Numerics::mixed_steps_kept`] shows that the case is still
+/// exercised: the problem of the earlier version of this test (`random_kkt(1112, 1)`) had
+/// stopped showing it by part 26, and the test had kept passing without probing the rule.
+///
+/// [`Numerics::mixed_steps_kept`]: fsw::solver::Numerics::mixed_steps_kept
 #[test]
 fn a_step_that_improves_one_residual_is_not_undone() {
     let mut solver = Box::new(Small::new());
-    solver.set_cone_closed_form(false);
-    let g = problems::random_kkt(1112, 1);
-    let e = embedded(&mut solver, &g.problem);
-    assert_eq!(e.status, SolveStatus::Solved);
-    assert!(e.iterations > 5, "{} iterations", e.iterations);
+    let g = problems::random_kkt(44886, 2);
+    assert!(g.unique);
+    let e = embedded(&mut *solver, &g.problem);
+    let numerics = solver.numerics();
+    assert!(numerics.mixed_steps_kept >= 1, "{numerics:?}");
+    assert_eq!(numerics.steps_undone, 0, "{numerics:?}");
+    assert_eq!(e.status, SolveStatus::Solved, "{numerics:?}");
     assert!(rel(e.objective, g.objective) < 1e-6);
+    let scale = norm_inf(&g.x_opt).max(1.0);
+    assert!(
+        max_diff(&e.x, &g.x_opt) < 1e-5 * scale,
+        "x off by {}",
+        max_diff(&e.x, &g.x_opt)
+    );
 }
 
 /// The retry after an undone step (docs/solver.md, "Performance", part 21). Solve 39 of the
@@ -139,8 +155,7 @@ fn fixture(name: &str) -> OwnedProblem {
 fn an_undone_step_is_retried_with_a_smaller_static_regularisation() {
     let p = solve39();
     let mut solver = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 17 }>::new());
-    let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
-    let e = solver.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
+    let e = embedded(&mut *solver, &p);
     let c = clarabel(&p);
     let tight = clarabel_tight(&p);
     assert_eq!(c.status, SolveStatus::Solved);
@@ -154,21 +169,24 @@ fn an_undone_step_is_retried_with_a_smaller_static_regularisation() {
     );
     let scale = norm_inf(&tight.x).max(1.0);
     assert!(
-        x_ok(&x, &c.x, &tight.x, scale),
+        x_ok(&e, &c, &tight.x, scale),
         "x off by {}",
-        max_diff(&x, &tight.x)
+        max_diff(&e.x, &tight.x)
     );
 }
 
-/// Late iterations of hard flight solves (docs/solver.md, "Performance", part 26): two SOCPs
-/// of the 350-flight sweep, written by `flight_socp_dump`, that the solver solves and that
-/// part 26's variants with fewer equilibration passes lost:
+/// Late iterations of hard flight solves (docs/solver.md, "Performance", parts 26 and 27):
+/// three SOCPs of the 350-flight sweep, written by `flight_socp_dump`:
 /// - `rlv-reference`, K = 40, thrust rate limit off, solve 62: `NumericalError` with five or
-///   seven passes (the primal residual grows from 2e-8 to 1.9e-2 over the last four
-///   iterations);
-/// - `paper-actual`, K = 50, glide slope off, solve 41: `AlmostSolved` with five passes.
+///   seven equilibration passes and the two-column refinement skip near the optimum (the
+///   primal residual grows from 2e-8 to 1.9e-2 over the last four iterations);
+/// - `paper-actual`, K = 50, glide slope off, solve 41: `AlmostSolved` with five passes and
+///   that skip;
+/// - `paper-actual`, K = 40, terminal vertical thrust off, solve 55: `AlmostSolved` after 26
+///   iterations (primal residual 1.4e-8) with ten passes and that skip, the build before part
+///   27; `Solved` after 20 since the constant column is refined near the optimum.
 ///
-/// Both must end `Solved` with Clarabel's objective, from the cold start.
+/// All must end `Solved` with Clarabel's objective, from the cold start.
 #[test]
 fn hard_flight_solves_near_the_optimum_end_solved_like_clarabel() {
     let mut solver = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 17 }>::new());
@@ -176,6 +194,7 @@ fn hard_flight_solves_near_the_optimum_end_solved_like_clarabel() {
     for name in [
         "rlv_reference_k40_no_rate_limit_solve62.cbf",
         "paper_actual_k50_no_glide_slope_solve41.cbf",
+        "paper_actual_k40_no_vertical_thrust_solve55.cbf",
     ] {
         let p = fixture(name);
         let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
@@ -247,7 +266,7 @@ fn random_feasible_problems_match_clarabel_and_known_optimum() {
         for seed in 0..200u64 {
             let g = problems::random_kkt(1000 * u64::from(kind) + seed, kind);
             let p = &g.problem;
-            let e = embedded(&mut solver, p);
+            let e = embedded(&mut *solver, p);
             let c = clarabel(p);
             let tag = format!("kind {kind} seed {seed} (n = {}, m = {})", p.n, p.m);
             assert_eq!(
@@ -271,7 +290,7 @@ fn random_feasible_problems_match_clarabel_and_known_optimum() {
                 // Unique optimum (or Clarabel found the constructed one): compare solutions.
                 compared_x += 1;
                 let reference = if g.unique { &g.x_opt } else { &c.x };
-                if !x_ok(&e.x, &c.x, reference, scale) {
+                if !x_ok(&e, &c, reference, scale) {
                     fault = Some(format!(
                         "{tag}: x differs by {} from the reference (Clarabel: {})",
                         max_diff(&e.x, reference),
@@ -310,7 +329,7 @@ fn infeasible_and_unbounded_are_detected() {
     let mut solver = Box::new(Small::new());
     for seed in 0..40u64 {
         let p = problems::infeasible(seed);
-        let e = embedded(&mut solver, &p);
+        let e = embedded(&mut *solver, &p);
         let c = clarabel(&p);
         assert_eq!(
             c.status,
@@ -323,7 +342,7 @@ fn infeasible_and_unbounded_are_detected() {
             "seed {seed}: embedded"
         );
         let p = problems::unbounded(seed);
-        let e = embedded(&mut solver, &p);
+        let e = embedded(&mut *solver, &p);
         let c = clarabel(&p);
         assert_eq!(
             c.status,
@@ -363,8 +382,7 @@ fn powered_descent_family_matches_clarabel() {
             );
             // With the control-effort term the minimiser is unique: compare solutions.
             let p = problems::powered_descent_qp(k, seed);
-            let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
-            let info = solver.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
+            let info = embedded(&mut *solver, &p);
             let c = clarabel(&p);
             assert_eq!(info.status, SolveStatus::Solved, "QP K = {k}");
             assert_eq!(c.status, SolveStatus::Solved, "QP K = {k}");
@@ -378,11 +396,13 @@ fn powered_descent_family_matches_clarabel() {
             // (Clarabel's own default-tolerance solution is up to 3.4e-5 away from its 1e-12
             // one), so solutions are compared against Clarabel run to 1e-12.
             let t = clarabel_tight(&p);
-            let d = max_diff(&x, &t.x);
+            let d = max_diff(&info.x, &t.x);
             assert!(
-                x_ok(&x, &c.x, &t.x, norm_inf(&t.x).max(1.0)),
-                "QP K = {k}: x differs by {d} (Clarabel at 1e-8: {})",
-                max_diff(&c.x, &t.x)
+                x_ok(&info, &c, &t.x, norm_inf(&t.x).max(1.0)),
+                "QP K = {k}: x differs by {d} at gap {:.3e} (Clarabel at 1e-8: {} at gap {:.3e})",
+                info.gap,
+                max_diff(&c.x, &t.x),
+                c.gap
             );
             assert!(rel(info.objective, t.objective) < 1e-7, "QP K = {k}");
         }

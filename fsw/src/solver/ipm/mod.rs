@@ -543,6 +543,13 @@ pub struct Numerics {
     /// Of those rows, the pivots elimination would have lost (wrong sign or tiny): the
     /// closed form's rescues.
     pub rescued_pivots: u32,
+    /// Watched steps (computed on a dynamically regularised or rescued factorisation from
+    /// an iterate meeting the reduced tolerances) that made one relative residual more than
+    /// 100× worse, and above `tol_feas`, while the other improved: the undo rule keeps
+    /// them ([`IpmSolver::solve`], docs/solver.md "Stopping").
+    pub mixed_steps_kept: u32,
+    /// Watched steps undone because a residual grew 100× while the other did not improve.
+    pub steps_undone: u32,
     /// The solve's answer comes from the caller's hint ([`IpmSolver::set_warm_start`]).
     pub warm_started: bool,
     /// A warm-started attempt ended short of `Solved` (without an infeasibility
@@ -697,6 +704,8 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
                 regularised_pivots: 0,
                 closed_form_rows: 0,
                 rescued_pivots: 0,
+                mixed_steps_kept: 0,
+                steps_undone: 0,
                 warm_started: false,
                 warm_discarded: false,
             },
@@ -1512,10 +1521,12 @@ fn norm_inf(a: &[f64]) -> f64 {
 /// away.
 const COST_SCALE: f64 = 1.0;
 
-/// Ruiz equilibration bounds and passes (Clarabel's defaults).
+/// Ruiz equilibration bounds (Clarabel's defaults) and passes: Clarabel takes 10; 5 take
+/// 2.3 % fewer iterations over the paper cases' flights, once the constant column is refined
+/// near the optimum ([`State::kkt_solve2`]; docs/solver.md, parts 26 and 27).
 const EQUIL_MIN: f64 = 1e-4;
 const EQUIL_MAX: f64 = 1e4;
-const EQUIL_ITERS: usize = 10;
+const EQUIL_ITERS: usize = 5;
 
 /// Clarabel's limit on a norm before its inverse square root is taken: tiny norms (empty
 /// rows or columns) are not scaled, large ones are capped.
@@ -1952,12 +1963,29 @@ impl State<'_, '_> {
 
     /// Solves `K sol = rhs` for the two right-hand sides `fw.rhs` and `fw.xz1` (each
     /// overwritten by its solution); see [`kkt_solve2`].
-    fn kkt_solve2(&self, fw: &mut FWs<'_>, iw: &IWs<'_>, li: &[u32], checked: bool) -> bool {
+    ///
+    /// `near` (the iterate meets the reduced tolerances): the constant column `fw.xz1`
+    /// (`K [x₁; z₁] = [−c; b]`, which sets `dτ`) is always refined and the affine column
+    /// `fw.rhs` never. Near the optimum the factor's rounding, not the static ε, dominates
+    /// the constant column's residual, so `ε‖x̃‖∞` no longer bounds it and the two-column
+    /// skip of [`kkt_solve2`] can return a `dτ` too poor to finish (docs/solver.md, part
+    /// 27); the affine column only predicts, and the refined corrector repairs it.
+    fn kkt_solve2(
+        &self,
+        fw: &mut FWs<'_>,
+        iw: &IWs<'_>,
+        li: &[u32],
+        checked: bool,
+        near: bool,
+    ) -> bool {
         let k = Kkt::of(self, [fw.lx, fw.dinv, fw.w, fw.eta], iw, li);
         if checked {
             // After dynamic regularisation: the measured rule, one column at a time.
             kkt_solve(&k, fw.kb, fw.rhs, Some(&mut *fw.dxz), None)
                 && kkt_solve(&k, fw.kb, fw.xz1, Some(&mut *fw.dxz), None)
+        } else if near {
+            kkt_solve(&k, fw.kb, fw.rhs, None, Some(f64::INFINITY))
+                && kkt_solve(&k, fw.kb, fw.xz1, None, None)
         } else {
             kkt_solve2(&k, fw.kb, fw.rhs, fw.xz1)
         }
@@ -2311,7 +2339,7 @@ impl State<'_, '_> {
         self.put_sb(&mut fw.rhs[n..]);
         self.put_neg_sc(&mut fw.xz1[..n]);
         fw.xz1[n..].fill(0.0);
-        if !self.kkt_solve2(fw, iw, li, self.unsure()) {
+        if !self.kkt_solve2(fw, iw, li, self.unsure(), false) {
             return false;
         }
         fw.x.copy_from_slice(&fw.rhs[..n]);
@@ -2361,6 +2389,7 @@ impl State<'_, '_> {
                 let grew = |r: f64, prev: f64| !(r <= prev);
                 let (pp, pd) = (w.res_primal, w.res_dual);
                 if (worse(ip, pp) && grew(id, pd)) || (worse(id, pd) && grew(ip, pp)) {
+                    self.numerics.steps_undone += 1;
                     let (dx, dz) = fw.dxz.split_at(n);
                     for i in 0..n {
                         fw.x[i] -= w.alpha * dx[i];
@@ -2380,6 +2409,9 @@ impl State<'_, '_> {
                     }
                     status = Some(SolveStatus::NumericalError);
                     break;
+                }
+                if worse(ip, pp) || worse(id, pd) {
+                    self.numerics.mixed_steps_kept += 1;
                 }
             }
             status = self.check(
@@ -2434,7 +2466,7 @@ impl State<'_, '_> {
                 cones::circ(&c, fw.lam, fw.lam, &mut fw.rhs[n..]);
             }
             self.newton_rhs(fw, iw, 1.0);
-            if !self.kkt_solve2(fw, iw, li, self.unsure()) {
+            if !self.kkt_solve2(fw, iw, li, self.unsure(), near) {
                 status = Some(SolveStatus::NumericalError);
                 break;
             }
