@@ -26,13 +26,13 @@ type Small = IpmSolver<32768, 65536>;
 /// twice Clarabel's own distance to it (plus 1e-6), that distance taken at the duality gap
 /// `sᵀz` the embedded solve stopped at. Where the minimiser is weakly determined the distance
 /// to it scales as the square root of the gap (the objective's error is quadratic in the
-/// distance): over the last iterations of the powered-descent QP at K = 50 the embedded
-/// solver's distance over `√(sᵀz)` is 0.031–0.042, Clarabel's 0.033 at its last one
-/// (docs/solver.md, part 27). Both solvers stop at the first iterate inside the tolerances, so
-/// their gaps differ by up to one iteration's reduction; a solution stopped one iteration
-/// earlier, at a 4× larger gap, is allowed twice the distance (√4), no more. Measured worst
-/// case: powered-descent QP K = 50 seed 2, embedded 3.2e-5 at `sᵀz` = 6.0e-7, Clarabel
-/// 1.25e-5 at 1.5e-7 (ratio 2.6 against the allowed 2·√4.1 = 4.0).
+/// distance): on the four powered-descent QPs the distance over `√(sᵀz)` at the returned
+/// point is 0.023–0.033 for Clarabel and 0.017–0.044 for the embedded solver, at most 1.72×
+/// Clarabel's (docs/solver.md, part 27). Both solvers stop at the first iterate inside the
+/// tolerances, so their gaps differ by up to one iteration's reduction; a solution stopped
+/// at a 4× larger gap is allowed twice the distance (√4), no more. Measured worst case:
+/// powered-descent QP K = 50 seed 2, embedded 3.2e-5 at `sᵀz` = 6.0e-7, Clarabel 1.25e-5 at
+/// 1.5e-7 (2.6× the distance, against the allowed 2·√4.1 = 4.0).
 fn x_ok(emb: &Sol, cla: &Sol, reference: &[f64], scale: f64) -> bool {
     let d_e = max_diff(&emb.x, reference);
     let at_gap = if cla.gap > 0.0 && emb.gap > cla.gap {
