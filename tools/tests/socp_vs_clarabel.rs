@@ -197,8 +197,7 @@ fn hard_flight_solves_near_the_optimum_end_solved_like_clarabel() {
         "paper_actual_k40_no_vertical_thrust_solve55.cbf",
     ] {
         let p = fixture(name);
-        let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
-        let e = solver.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
+        let e = embedded(&mut *solver, &p);
         let c = clarabel(&p);
         assert_eq!(
             c.status,

@@ -545,7 +545,7 @@ pub struct Numerics {
     pub rescued_pivots: u32,
     /// Watched steps (computed on a dynamically regularised or rescued factorisation from
     /// an iterate meeting the reduced tolerances) that made one relative residual more than
-    /// 100× worse, and above `tol_feas`, while the other improved: the undo rule keeps
+    /// 100× worse, and above `tol_feas`, while the other did not grow: the undo rule keeps
     /// them ([`IpmSolver::solve`], docs/solver.md "Stopping").
     pub mixed_steps_kept: u32,
     /// Watched steps undone because a residual grew 100× while the other did not improve.
