@@ -1984,8 +1984,7 @@ impl State<'_, '_> {
             kkt_solve(&k, fw.kb, fw.rhs, Some(&mut *fw.dxz), None)
                 && kkt_solve(&k, fw.kb, fw.xz1, Some(&mut *fw.dxz), None)
         } else if near {
-            kkt_solve(&k, fw.kb, fw.rhs, None, Some(f64::INFINITY))
-                && kkt_solve(&k, fw.kb, fw.xz1, None, None)
+            kkt_solve2_near(&k, fw.kb, fw.rhs, fw.xz1)
         } else {
             kkt_solve2(&k, fw.kb, fw.rhs, fw.xz1)
         }
@@ -2915,6 +2914,34 @@ fn kkt_solve2(k: &Kkt<'_>, kb: &mut [f64], rhs0: &mut [f64], rhs1: &mut [f64]) -
     let ok0 = kkt_solve(k, kb, rhs0, None, None);
     let ok1 = kkt_solve(k, kb, rhs1, None, None);
     ok0 && ok1
+}
+
+/// The two-column solve near the optimum ([`State::kkt_solve2`]): `rhs0` (the affine
+/// predictor) unrefined, `rhs1` (the constant part) with [`kkt_solve`]'s unchecked
+/// refinement, from one two-column pass over `L`. Bit-identical to those two single solves
+/// (`kkt_solve` with forcing `∞`, then with none), which load `L` twice; `kb` as there.
+fn kkt_solve2_near(k: &Kkt<'_>, kb: &mut [f64], rhs0: &mut [f64], rhs1: &mut [f64]) -> bool {
+    let dim = k.dim.min(rhs0.len()).min(rhs1.len()).min(kb.len() / 2);
+    let px = &mut kb[..2 * dim];
+    k.solve_perm2(rhs0, rhs1, px);
+    for (&pk, x) in k.perm[..dim].iter().zip(px.chunks_exact(2)) {
+        if let Some(r) = rhs0.get_mut(pk as usize) {
+            *r = x[0];
+        }
+    }
+    // The constant column to the front, in permuted order (entry 2i + 1 is read before
+    // entry i is written: 2i + 1 ≥ i), the back half free as the residual's scratch.
+    for i in 0..dim {
+        px[i] = px[2 * i + 1];
+    }
+    let (x1, pr) = px.split_at_mut(dim);
+    refine(k, x1, pr, rhs1, None);
+    for (&pk, &x) in k.perm[..dim].iter().zip(x1.iter()) {
+        if let Some(r) = rhs1.get_mut(pk as usize) {
+            *r = x;
+        }
+    }
+    rhs0.iter().chain(rhs1.iter()).all(|v| v.is_finite())
 }
 
 /// Writes the interleaved permuted solutions `px` back to `rhs0` and `rhs1` (original order).
