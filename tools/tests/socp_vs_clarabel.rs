@@ -71,6 +71,23 @@ fn embedded(solver: &mut impl ConicSolver, p: &OwnedProblem) -> Sol {
     Sol::of(&info, x, &s, &z)
 }
 
+/// Both solvers `Solved`, the embedded objective (with its status) within 1e-6 relative of
+/// Clarabel's; `tag` names the problem in the messages.
+fn assert_solved_like_clarabel(tag: &str, status: SolveStatus, objective: f64, c: &Sol) {
+    assert_eq!(
+        c.status,
+        SolveStatus::Solved,
+        "{tag}: Clarabel {:?}",
+        c.status
+    );
+    assert_eq!(status, SolveStatus::Solved, "{tag}: embedded {status:?}");
+    assert!(
+        rel(objective, c.objective) < 1e-6,
+        "{tag}: {objective} vs {}",
+        c.objective
+    );
+}
+
 fn clarabel(p: &OwnedProblem) -> Sol {
     embedded(&mut ClarabelSolver::new(SolverSettings::default()), p)
 }
@@ -158,15 +175,8 @@ fn an_undone_step_is_retried_with_a_smaller_static_regularisation() {
     let e = embedded(&mut *solver, &p);
     let c = clarabel(&p);
     let tight = clarabel_tight(&p);
-    assert_eq!(c.status, SolveStatus::Solved);
-    assert_eq!(e.status, SolveStatus::Solved, "{e:?}");
+    assert_solved_like_clarabel("solve 39", e.status, e.objective, &c);
     assert!(e.iterations > 17, "{} iterations", e.iterations);
-    assert!(
-        rel(e.objective, c.objective) < 1e-6,
-        "{} vs {}",
-        e.objective,
-        c.objective
-    );
     let scale = norm_inf(&tight.x).max(1.0);
     assert!(
         x_ok(&e, &c, &tight.x, scale),
@@ -198,20 +208,7 @@ fn hard_flight_solves_near_the_optimum_end_solved_like_clarabel() {
     ] {
         let p = fixture(name);
         let e = embedded(&mut *solver, &p);
-        let c = clarabel(&p);
-        assert_eq!(
-            c.status,
-            SolveStatus::Solved,
-            "{name}: Clarabel {:?}",
-            c.status
-        );
-        assert_eq!(e.status, SolveStatus::Solved, "{name}: embedded {e:?}");
-        assert!(
-            rel(e.objective, c.objective) < 1e-6,
-            "{name}: {} vs {}",
-            e.objective,
-            c.objective
-        );
+        assert_solved_like_clarabel(name, e.status, e.objective, &clarabel(&p));
     }
 }
 
@@ -365,15 +362,8 @@ fn powered_descent_family_matches_clarabel() {
             let p = problems::powered_descent(k, seed);
             let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
             let info = solver.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
-            let c = clarabel(&p);
-            assert_eq!(info.status, SolveStatus::Solved, "K = {k}");
-            assert_eq!(c.status, SolveStatus::Solved, "K = {k}");
-            assert!(
-                rel(info.objective, c.objective) < 1e-6,
-                "K = {k}: {} vs {}",
-                info.objective,
-                c.objective
-            );
+            let tag = format!("K = {k}");
+            assert_solved_like_clarabel(&tag, info.status, info.objective, &clarabel(&p));
             assert!(
                 info.primal_residual < 1e-7,
                 "K = {k}: r_prim {}",
@@ -383,14 +373,7 @@ fn powered_descent_family_matches_clarabel() {
             let p = problems::powered_descent_qp(k, seed);
             let info = embedded(&mut *solver, &p);
             let c = clarabel(&p);
-            assert_eq!(info.status, SolveStatus::Solved, "QP K = {k}");
-            assert_eq!(c.status, SolveStatus::Solved, "QP K = {k}");
-            assert!(
-                rel(info.objective, c.objective) < 1e-6,
-                "QP K = {k}: {} vs {}",
-                info.objective,
-                c.objective
-            );
+            assert_solved_like_clarabel(&format!("QP {tag}"), info.status, info.objective, &c);
             // At 1e-8 tolerances the minimiser of this family is only determined to ~1e-5
             // (Clarabel's own default-tolerance solution is up to 3.4e-5 away from its 1e-12
             // one), so solutions are compared against Clarabel run to 1e-12.
