@@ -195,9 +195,9 @@ pub fn largest_nodes_within(rows: &[NodeWorkspace], kib: usize) -> Option<usize>
 /// The issue 9 speed target: the embedded solver at least this many times faster.
 pub const TARGET_SPEEDUP: f64 = 3.0;
 
-/// Timed solves of each SOCP per backend, after one untimed warm-up; the fastest counts (the
-/// least disturbed by the host).
-const TIMING_REPS: usize = 3;
+/// Timed solves of each SOCP per backend, after one untimed warm-up, in rounds that
+/// interleave the backends; the fastest counts (the least disturbed by the host).
+const TIMING_REPS: usize = 5;
 
 /// Node counts of the solver comparison (the issue's).
 const COMPARED_NODES: [usize; 2] = [30, 50];
@@ -234,8 +234,9 @@ pub struct PairedSolve {
 }
 
 /// A [`ConicSolver`] that solves every problem with the embedded solver (whose answer it
-/// returns) and with the Clarabel adapter, timing both (one untimed warm-up, then
-/// three timed solves each, the fastest kept). The embedded setup of the first
+/// returns), with the Clarabel adapter and with parametric Clarabel, timing each (one
+/// untimed warm-up round, then [`TIMING_REPS`] timed rounds that call the three in turn,
+/// each one's fastest kept: [`fastest_interleaved`]). The embedded setup of the first
 /// problem is timed apart, before its solves.
 pub struct Paired<'a> {
     /// The embedded solver (its answers drive the planner).
@@ -254,18 +255,22 @@ pub struct Paired<'a> {
     pub size: (usize, usize),
 }
 
-fn fastest<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
-    let mut best = f64::INFINITY;
-    let mut out = f();
-    for rep in 0..reps {
-        let t0 = Instant::now();
-        let r = f();
-        best = best.min(t0.elapsed().as_secs_f64() * 1e3);
-        if rep + 1 == reps {
-            out = r;
+/// Times the backends' solves of one problem round by round: one untimed warm-up round,
+/// then [`TIMING_REPS`] timed rounds, each calling every closure once in turn. Returns
+/// each closure's fastest time (ms) and its last result. Interleaving the rounds spreads a
+/// disturbance of the host over all the backends: one that lasts several solves hits one
+/// round of each, and the fastest of the others stands, where back-to-back repetitions
+/// would give that backend all of its timed solves disturbed.
+fn fastest_interleaved<T, const N: usize>(mut fs: [&mut dyn FnMut() -> T; N]) -> [(f64, T); N] {
+    let mut out = fs.each_mut().map(|f| (f64::INFINITY, f()));
+    for _ in 0..TIMING_REPS {
+        for (f, (best, last)) in fs.iter_mut().zip(out.iter_mut()) {
+            let t0 = Instant::now();
+            *last = f();
+            *best = best.min(t0.elapsed().as_secs_f64() * 1e3);
         }
     }
-    (best, out)
+    out
 }
 
 impl ConicSolver for Paired<'_> {
@@ -284,36 +289,33 @@ impl ConicSolver for Paired<'_> {
             self.setup_ms = Some(t0.elapsed().as_secs_f64() * 1e3);
         }
         self.size = (problem.n(), problem.m());
-        let (cla_ms, cla) = {
-            let (mut xc, mut sc, mut zc) = (x.to_vec(), s.to_vec(), z.to_vec());
-            let mut c = ClarabelSolver::new(self.settings);
-            fastest(TIMING_REPS, || c.solve(problem, &mut xc, &mut sc, &mut zc))
-        };
         let t0 = Instant::now();
         if self.parametric.setup(problem)? {
             let ms = t0.elapsed().as_secs_f64() * 1e3;
             self.parametric_setup_ms = Some(self.parametric_setup_ms.unwrap_or(0.0) + ms);
         }
-        let (par_ms, par) = {
-            let (mut xc, mut sc, mut zc) = (x.to_vec(), s.to_vec(), z.to_vec());
-            let par = &mut self.parametric;
-            fastest(TIMING_REPS, || {
-                par.solve(problem, &mut xc, &mut sc, &mut zc)
-            })
-        };
-        let par = par?;
-        // Every repetition starts from the hint the planner passed (the previous
+        // Every embedded repetition starts from the hint the planner passed (the previous
         // subproblem's solution, which the embedded solver may warm-start from), not from
         // the previous repetition's answer to this problem; restoring it is timed with the
-        // solve (three copies of the vectors, microseconds).
+        // solve (three copies of the vectors, microseconds). Clarabel's repetitions work on
+        // copies of their own.
         let hint = (x.to_vec(), s.to_vec(), z.to_vec());
+        let (mut xc, mut sc, mut zc) = (x.to_vec(), s.to_vec(), z.to_vec());
+        let (mut xp, mut sp, mut zp) = (x.to_vec(), s.to_vec(), z.to_vec());
+        let mut c = ClarabelSolver::new(self.settings);
+        let par = &mut self.parametric;
         let emb = &mut *self.embedded;
-        let (emb_ms, info) = fastest(TIMING_REPS, || {
-            x.copy_from_slice(&hint.0);
-            s.copy_from_slice(&hint.1);
-            z.copy_from_slice(&hint.2);
-            emb.solve(problem, x, s, z)
-        });
+        let [(cla_ms, cla), (par_ms, par), (emb_ms, info)] = fastest_interleaved([
+            &mut || c.solve(problem, &mut xc, &mut sc, &mut zc),
+            &mut || par.solve(problem, &mut xp, &mut sp, &mut zp),
+            &mut || {
+                x.copy_from_slice(&hint.0);
+                s.copy_from_slice(&hint.1);
+                z.copy_from_slice(&hint.2);
+                emb.solve(problem, x, s, z)
+            },
+        ]);
+        let par = par?;
         let warm_started = emb.numerics().warm_started;
         let info = info?;
         let cla = cla?;
