@@ -48,12 +48,12 @@ impl SolverChoice {
 /// `L`, and the checked solve's candidate lives in `[dx; dz]`: issue 9 part 12; the Newton
 /// step's `d_s` lives in the right-hand side: part 17).
 pub const EMBEDDED_F: usize = 104_600;
-/// Workspace of the embedded solver in SIL: 32-bit integers. K = 64 guidance needs 71 654
-/// (the ordering and its inverse as `u16`, the value maps, the cone table and the factor's
-/// structure, `L`'s rows and columns since issue 9 part 17; the KKT pattern and the setup's
-/// other scratch live in the float buffer); this is that plus 10 %. K = 50 needs 55 848,
-/// K = 30 33 268.
-pub const EMBEDDED_I: usize = 78_800;
+/// Workspace of the embedded solver in SIL: 32-bit integers. K = 64 guidance needs 60 012
+/// (the ordering and its inverse as `u16`, the value maps as `u16` since issue 9 part 28,
+/// the cone table and the factor's structure, `L`'s rows and columns since part 17; the KKT
+/// pattern and the setup's other scratch live in the float buffer); this is that plus 10 %.
+/// K = 50 needs 46 773, K = 30 27 860.
+pub const EMBEDDED_I: usize = 66_100;
 /// The embedded solver as the flight software holds it in SIL.
 pub type EmbeddedSolver = IpmSolver<EMBEDDED_F, EMBEDDED_I>;
 

@@ -504,8 +504,9 @@ fn dense_block_socps_take_the_supernodal_factor_and_match_clarabel() {
 }
 
 /// More stored KKT entries than 16 bits count (the solver's row indices and ordering are
-/// 16-bit, its KKT pattern and value maps 32-bit, so only `n + m` is limited): a dense-block
-/// SOCP with about 70 000 entries in `A` is solved by both factors, and matches Clarabel.
+/// 16-bit, its KKT pattern 32-bit and its value maps 32-bit for such a problem, so only
+/// `n + m` is limited): a dense-block SOCP with about 70 000 entries in `A` is solved by
+/// both factors, and matches Clarabel.
 #[test]
 fn a_problem_with_more_kkt_entries_than_sixteen_bits_count_is_solved_by_both_factors() {
     use fsw::solver::ipm::{Amalgamation, MAX_SIZE};
@@ -530,6 +531,7 @@ fn a_problem_with_more_kkt_entries_than_sixteen_bits_count_is_solved_by_both_fac
         let tag = format!("supernodal {supernodal}: {req:?}");
         assert_eq!(req.supernodal, supernodal, "{tag}");
         assert!(req.nnz_kkt > MAX_SIZE && p.n + p.m < MAX_SIZE, "{tag}");
+        assert!(!req.narrow_maps, "{tag}");
         assert_eq!(i.status, SolveStatus::Solved, "{tag}");
         assert!(
             rel(i.objective, c.objective) < 1e-6,
@@ -542,5 +544,58 @@ fn a_problem_with_more_kkt_entries_than_sixteen_bits_count_is_solved_by_both_fac
             "nnz_kkt {}, nnz_l {}, supernodal {supernodal}: {} iterations, objective {} (Clarabel {})",
             req.nnz_kkt, req.nnz_l, i.iterations, i.objective, c.objective
         );
+    }
+}
+
+/// The value maps (where each KKT value goes) are 16-bit when every position fits. The
+/// scalar factor's positions reach `nnz(L) + n + m`, known only after the symbolic
+/// factorisation: this dense-block SOCP has 52 526 KKT entries (the maps start 16-bit) but
+/// 128 633 entries in `L`, so the setup runs again with 32-bit maps, and the problem is solved
+/// like Clarabel. The supernodal factor's positions point into the KKT values, so its maps
+/// stay 16-bit on the same problem.
+#[test]
+fn a_factor_too_large_for_sixteen_bit_value_maps_is_set_up_again_with_wide_maps() {
+    use fsw::solver::ipm::{Amalgamation, maps_fit_u16};
+    let p = problems::dense_socp(4, 240, 8, 40);
+    let c = clarabel(&p);
+    assert_eq!(c.status, SolveStatus::Solved);
+    let dim = p.n + p.m;
+    for (rule, supernodal) in [
+        (Amalgamation::DEFAULT, true),
+        (
+            Amalgamation {
+                min_flop_width: f64::INFINITY,
+                ..Amalgamation::DEFAULT
+            },
+            false,
+        ),
+    ] {
+        let mut e = Box::new(IpmSolver::<{ 1 << 19 }, { 1 << 19 }>::new());
+        e.set_amalgamation(rule);
+        let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
+        let i = e.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
+        let req = e.requirement();
+        let tag = format!("supernodal {supernodal}: {req:?}");
+        assert_eq!(req.supernodal, supernodal, "{tag}");
+        assert!(req.nnz_kkt <= usize::from(u16::MAX), "{tag}");
+        if supernodal {
+            assert!(req.narrow_maps, "{tag}");
+        } else {
+            assert!(req.nnz_l + dim > usize::from(u16::MAX), "{tag}");
+            assert!(!req.narrow_maps, "{tag}");
+        }
+        assert_eq!(
+            req.narrow_maps,
+            maps_fit_u16(dim, req.nnz_kkt, req.nnz_l, supernodal),
+            "{tag}"
+        );
+        assert_eq!(i.status, SolveStatus::Solved, "{tag}");
+        assert!(
+            rel(i.objective, c.objective) < 1e-6,
+            "{tag}: {} vs {}",
+            i.objective,
+            c.objective
+        );
+        assert!(i.primal_residual < 1e-7, "{tag}");
     }
 }

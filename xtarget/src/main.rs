@@ -32,7 +32,7 @@ static TRACE: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/trace.bin"));
 
 /// The embedded solver with the workspace `sil` gives it (`sil::fly_cmd::EmbeddedSolver`:
 /// K = 64 plus 10 %). The size does not change the results, only what fits.
-type Solver = IpmSolver<104_600, 78_800>;
+type Solver = IpmSolver<104_600, 66_100>;
 
 /// The target's name in progress lines.
 const TARGET: &str = if cfg!(target_arch = "arm") {

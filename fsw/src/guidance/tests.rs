@@ -760,7 +760,7 @@ fn consecutive_failed_subproblems_end_the_call_after_the_limit() {
 /// The embedded solver, recording for every solve whether the planner offered it a starting
 /// point (a nonzero `z`, what the solver's warm start needs) and whether the solver took it.
 struct HintSpy {
-    inner: Box<crate::solver::IpmSolver<104_600, 78_800>>,
+    inner: Box<crate::solver::IpmSolver<104_600, 66_100>>,
     offered: Vec<bool>,
     taken: Vec<bool>,
 }

@@ -79,6 +79,7 @@ pub(crate) mod testgen;
 pub use sn::Amalgamation;
 
 use cones::{ConeSpan, Kind};
+use ldl::Idx;
 
 use super::{
     Cone, ConicProblem, ConicSolver, ProblemError, SolveInfo, SolveStatus, SolverSettings,
@@ -195,13 +196,15 @@ pub const fn workspace_f64_len(
 
 /// 32-bit integers needed (after setup) by a problem with `nnz_a` entries in `A`, `nnz_p` in
 /// `P`'s upper triangle, `nh` entries in the cone blocks of the KKT matrix (a nonnegative or
-/// zero row counts 1, a second-order cone of dimension q counts q(q+1)/2) and `factor_u32`
-/// integers of the factor's structure ([`Requirement::factor_u32_len`]:
+/// zero row counts 1, a second-order cone of dimension q counts q(q+1)/2), value maps stored
+/// as `u16` when `narrow_maps` ([`Requirement::narrow_maps`], [`maps_fit_u16`]) and
+/// `factor_u32` integers of the factor's structure ([`Requirement::factor_u32_len`]:
 /// `2(n + m + 1 + ⌈nnz(L)/2⌉) + ⌈(n + m)/32⌉` for the scalar factor, whose row patterns and
 /// columns are stored as `u16` beside their `u32` pointers, with a bitset of the rows that
 /// may take a cone block's closed form; the supernodal structure otherwise). The fixed part holds the ordering and its inverse as
 /// `u16`, two per integer, the value maps (where each entry of `P`, `A`, the primal
-/// diagonal and the cone blocks goes) and the cone table. The KKT pattern and the setup's
+/// diagonal and the cone blocks goes: `nnz_a + nnz_p + n + nh` positions, `u16` two per
+/// integer when `narrow_maps`, else `u32`) and the cone table. The KKT pattern and the setup's
 /// other scratch live in the float array ([`Requirement::f64_setup_len`]); the supernodal
 /// analysis may need a little more here ([`Requirement::u32_setup_len`]).
 #[allow(clippy::too_many_arguments)]
@@ -213,10 +216,23 @@ pub const fn workspace_u32_len(
     nnz_p: usize,
     nh: usize,
     factor_u32: usize,
+    narrow_maps: bool,
 ) -> usize {
-    fixed_u32(n, m, ncones, nnz_a, nnz_p, nh) + factor_u32
+    fixed_u32(n, m, ncones, nnz_a, nnz_p, nh, narrow_maps) + factor_u32
 }
 
+/// Whether the value maps fit `u16` (two per `u32`): every position they hold, and the
+/// `u16::MAX` that marks an entry without one, must be below 2¹⁶. They point into the KKT
+/// values, `nnz_kkt` of them, while the setup builds the pattern, then into `[L | D]`
+/// (`nnz_l + n + m` slots) for the scalar factor, or again into the `nnz_kkt` KKT values
+/// for the supernodal one. Every guidance SOCP of the planner's range fits (K = 64: 35 806
+/// slots).
+pub const fn maps_fit_u16(dim: usize, nnz_kkt: usize, nnz_l: usize, supernodal: bool) -> bool {
+    let max = u16::MAX as usize;
+    nnz_kkt <= max && (supernodal || nnz_l + dim <= max)
+}
+
+#[allow(clippy::too_many_arguments)]
 const fn fixed_u32(
     n: usize,
     m: usize,
@@ -224,13 +240,19 @@ const fn fixed_u32(
     nnz_a: usize,
     nnz_p: usize,
     nh: usize,
+    narrow_maps: bool,
 ) -> usize {
     let dim = n + m;
     // perm and iperm: dim u16 each, rounded up to whole u32; the maps: nnz_a + nnz_p + n + nh
-    // u32 (positions in `L`, whose length may exceed 16 bits); cone table: 3 per cone. (The
+    // positions, u16 when they fit (`maps_fit_u16`), else u32; cone table: 3 per cone. (The
     // KKT pattern, the elimination tree, markers and cursors of the setup live in its
     // scratch; the factor's structure follows the fixed part.)
-    2 * dim.div_ceil(2) + nnz_a + nnz_p + n + nh + 3 * ncones
+    2 * dim.div_ceil(2) + maps_u32(nnz_a + nnz_p + n + nh, narrow_maps) + 3 * ncones
+}
+
+/// `u32`s holding `len` map positions (`u16`, two per `u32`, when `narrow`).
+const fn maps_u32(len: usize, narrow: bool) -> usize {
+    if narrow { len.div_ceil(2) } else { len }
 }
 
 /// Sizes of one set-up problem.
@@ -252,6 +274,8 @@ struct Layout {
     nrows: usize,
     /// Supernodal factor (else the scalar one, `L` by columns).
     supernodal: bool,
+    /// The value maps are `u16` ([`maps_fit_u16`]).
+    narrow_maps: bool,
     /// FNV-1a hash of the sparsity pattern and cones (with the sizes above it identifies the
     /// problem family whose symbolic factorisation is cached).
     hash: u64,
@@ -322,7 +346,21 @@ impl Layout {
     }
 
     fn fixed_u32(&self) -> usize {
-        fixed_u32(self.n, self.m, self.ncones, self.nnz_a, self.nnz_p, self.nh)
+        fixed_u32(
+            self.n,
+            self.m,
+            self.ncones,
+            self.nnz_a,
+            self.nnz_p,
+            self.nh,
+            self.narrow_maps,
+        )
+    }
+
+    /// Positions in the value maps: `A`'s entries, `P`'s, the primal diagonal, the cone
+    /// blocks' entries.
+    fn map_lens(&self) -> [usize; 4] {
+        [self.nnz_a, self.nnz_p, self.n, self.nh]
     }
 }
 
@@ -473,10 +511,7 @@ struct IWs<'a> {
     /// Where the values of `A`'s entries, `P`'s, the primal diagonal and the cone blocks go
     /// ([`Vals::at`]): positions in `[lx | dinv]` (scalar factor) or in the KKT values
     /// `kx` (supernodal).
-    map_a: &'a mut [u32],
-    map_p: &'a mut [u32],
-    map_xdiag: &'a mut [u32],
-    map_h: &'a mut [u32],
+    maps: Maps<'a>,
     cones: &'a mut [u32],
     /// The factor's structure after setup (`lp`, `li` or the supernodal structure and its
     /// scratch); scratch during setup.
@@ -485,18 +520,90 @@ struct IWs<'a> {
 
 impl<'a> IWs<'a> {
     fn carve(buf: &'a mut [u32], l: &Layout) -> Self {
-        let (n, dim) = (l.n, l.dim);
+        let dim = l.dim;
         let mut r = buf;
         Self {
             perm: narrow(take(&mut r, dim.div_ceil(2)), dim),
             iperm: narrow(take(&mut r, dim.div_ceil(2)), dim),
-            map_a: take(&mut r, l.nnz_a),
-            map_p: take(&mut r, l.nnz_p),
-            map_xdiag: take(&mut r, n),
-            map_h: take(&mut r, l.nh),
+            maps: Maps {
+                raw: take(&mut r, maps_u32(l.map_lens().iter().sum(), l.narrow_maps)),
+                narrow: l.narrow_maps,
+                lens: l.map_lens(),
+            },
             cones: take(&mut r, 3 * l.ncones),
             tail: r,
         }
+    }
+}
+
+/// The value maps: one array of positions in four sections (`A`'s entries, `P`'s, the
+/// primal diagonal, the cone blocks' entries, [`Layout::map_lens`]), `u16` two per `u32`
+/// when they fit ([`maps_fit_u16`]), else `u32`. The setup writes them ([`Maps::set`]);
+/// each factorisation's load reads them through [`Maps::sections`], one instance of the
+/// load per width.
+struct Maps<'a> {
+    raw: &'a mut [u32],
+    narrow: bool,
+    lens: [usize; 4],
+}
+
+/// A section of the value maps ([`Maps`]).
+#[derive(Clone, Copy)]
+enum MapSec {
+    A = 0,
+    P = 1,
+    XDiag = 2,
+    H = 3,
+}
+
+impl Maps<'_> {
+    fn len(&self) -> usize {
+        self.lens.iter().sum()
+    }
+
+    /// Index in the whole array of entry `k` of section `sec`.
+    fn index(&self, sec: MapSec, k: usize) -> usize {
+        self.lens.iter().take(sec as usize).sum::<usize>() + k
+    }
+
+    /// Position `i` of the whole array (`u32::MAX` beyond it).
+    fn get(&self, i: usize) -> u32 {
+        if self.narrow {
+            let v: &[u16] = bytemuck::cast_slice(self.raw);
+            v.get(i).map_or(u32::MAX, |&t| t as u32)
+        } else {
+            self.raw.get(i).copied().unwrap_or(u32::MAX)
+        }
+    }
+
+    /// Sets position `i` of the whole array to `pos`, or to the width's "none" (its largest
+    /// value) when `pos` does not fit it (the layout's [`maps_fit_u16`] rules that out for
+    /// every real position).
+    fn put(&mut self, i: usize, pos: u32) {
+        if self.narrow {
+            let v: &mut [u16] = bytemuck::cast_slice_mut(self.raw);
+            if let Some(t) = v.get_mut(i) {
+                *t = u16::try_from(pos).unwrap_or(u16::MAX);
+            }
+        } else if let Some(t) = self.raw.get_mut(i) {
+            *t = pos;
+        }
+    }
+
+    /// Sets entry `k` of section `sec` to `pos`.
+    fn set(&mut self, sec: MapSec, k: usize, pos: u32) {
+        self.put(self.index(sec, k), pos);
+    }
+
+    /// The four sections viewed as `X` (`u16` or `u32`, the maps' width).
+    fn sections<X: bytemuck::Pod>(&self) -> [&[X]; 4] {
+        let all: &[X] = bytemuck::cast_slice(self.raw);
+        let mut rest = all.get(..self.len()).unwrap_or(all);
+        self.lens.map(|l| {
+            let (a, b) = rest.split_at(l.min(rest.len()));
+            rest = b;
+            a
+        })
     }
 }
 
@@ -578,8 +685,11 @@ pub struct Requirement {
     /// the supernodal one, its panels (explicit zeros of the relaxed amalgamation and the
     /// diagonal blocks' pivot slots included).
     pub nnz_l: usize,
-    /// `u32`s of the factor's structure (the last argument of [`workspace_u32_len`]).
+    /// `u32`s of the factor's structure (an argument of [`workspace_u32_len`]).
     pub factor_u32_len: usize,
+    /// The value maps are stored as `u16`, two per `u32` ([`maps_fit_u16`]; the last
+    /// argument of [`workspace_u32_len`]).
+    pub narrow_maps: bool,
     /// Multiply-adds of one numeric factorisation of the factor in use (scalar:
     /// `Σ_k Σ_{c ∈ row k} (|row c| + 1)`; supernodal: the dots of the updates and of the
     /// dense panel factorisations, explicit zeros included).
@@ -677,6 +787,7 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
                 ns: 0,
                 nrows: 0,
                 supernodal: false,
+                narrow_maps: false,
                 hash: 0,
             },
             ready: false,
@@ -688,6 +799,7 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
                 nnz_kkt: 0,
                 nnz_l: 0,
                 factor_u32_len: 0,
+                narrow_maps: false,
                 factor_flops: 0,
                 max_row_l: 0,
                 supernodal: false,
@@ -787,7 +899,80 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
             return Ok(());
         }
         self.ready = false;
-        let lay = layout_of(problem);
+        let mut lay = layout_of(problem);
+        // The value maps are `u16` when every position fits. Whether the scalar factor's do
+        // depends on nnz(L), known only after the symbolic factorisation: when it is too
+        // large, the setup runs again with `u32` maps (deterministic, so with the same
+        // ordering and factor; guidance SOCPs always fit).
+        lay.narrow_maps = maps_fit_u16(lay.dim, lay.nnz_k, 0, true);
+        let (sy, ifix) = loop {
+            let (sy, ifix) = self.symbolic(problem, &lay)?;
+            let nnz_l = if sy.supernodal {
+                sy.shape.nnz_l
+            } else {
+                sy.stats.nnz_exact
+            };
+            if !lay.narrow_maps || maps_fit_u16(lay.dim, lay.nnz_k, nnz_l, sy.supernodal) {
+                break (sy, ifix);
+            }
+            lay.narrow_maps = false;
+        };
+        lay.supernodal = sy.supernodal;
+        if sy.supernodal {
+            lay.nnz_l = sy.shape.nnz_l;
+            lay.ns = sy.shape.ns;
+            lay.nrows = sy.shape.nrows;
+        } else {
+            lay.nnz_l = sy.stats.nnz_exact;
+        }
+        let ftot = lay.f64_total();
+        let ulen = ifix + lay.factor_u32();
+        self.req = Requirement {
+            f64_len: ftot,
+            u32_len: ulen,
+            u32_setup_len: ifix + sy.tail_peak,
+            f64_setup_len: sy.scratch_peak.div_ceil(2),
+            nnz_kkt: lay.nnz_k,
+            nnz_l: lay.nnz_l,
+            factor_u32_len: lay.factor_u32(),
+            narrow_maps: lay.narrow_maps,
+            factor_flops: if sy.supernodal {
+                sy.stats.flops
+            } else {
+                sy.scalar_flops
+            },
+            max_row_l: sy.stats.max_row,
+            supernodal: sy.supernodal,
+            supernodes: sy.shape.ns,
+            max_supernode: sy.stats.max_width,
+            sn_flop_width: sy.stats.flop_width as usize,
+            sn_nnz_l: sy.shape.nnz_l,
+            sn_flops: sy.stats.flops,
+        };
+        if ulen > I {
+            return Err(ProblemError::WorkspaceTooSmall {
+                needed: 4 * ulen,
+                available: 4 * I,
+            });
+        }
+        if ftot > F {
+            return Err(ProblemError::WorkspaceTooSmall {
+                needed: 8 * ftot,
+                available: 8 * F,
+            });
+        }
+        self.layout = lay;
+        self.ready = true;
+        Ok(())
+    }
+
+    /// The setup's checks of the buffers against `lay` and its symbolic phase
+    /// ([`build_symbolic`]); returns it with the `u32`s of the fixed part.
+    fn symbolic(
+        &mut self,
+        problem: &ConicProblem<'_>,
+        lay: &Layout,
+    ) -> Result<(Symbolic, usize), ProblemError> {
         let ffix = lay.f64_total();
         let ifix = lay.fixed_u32();
         // Scratch: original KKT pattern (dim + 1 + nnz_k), then A by rows (m + 1 + nnz_a) or
@@ -818,56 +1003,10 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
                 available: 4 * I,
             });
         }
-        let mut iw = IWs::carve(&mut self.ibuf, &lay);
+        let mut iw = IWs::carve(&mut self.ibuf, lay);
         let scratch: &mut [u32] = bytemuck::cast_slice_mut(&mut self.fbuf[..]);
-        let sy = build_symbolic(problem, &lay, &mut iw, scratch, self.amalg)?;
-        let mut lay = lay;
-        lay.supernodal = sy.supernodal;
-        if sy.supernodal {
-            lay.nnz_l = sy.shape.nnz_l;
-            lay.ns = sy.shape.ns;
-            lay.nrows = sy.shape.nrows;
-        } else {
-            lay.nnz_l = sy.stats.nnz_exact;
-        }
-        let ftot = lay.f64_total();
-        let ulen = ifix + lay.factor_u32();
-        self.req = Requirement {
-            f64_len: ftot,
-            u32_len: ulen,
-            u32_setup_len: ifix + sy.tail_peak,
-            f64_setup_len: sy.scratch_peak.div_ceil(2),
-            nnz_kkt: lay.nnz_k,
-            nnz_l: lay.nnz_l,
-            factor_u32_len: lay.factor_u32(),
-            factor_flops: if sy.supernodal {
-                sy.stats.flops
-            } else {
-                sy.scalar_flops
-            },
-            max_row_l: sy.stats.max_row,
-            supernodal: sy.supernodal,
-            supernodes: sy.shape.ns,
-            max_supernode: sy.stats.max_width,
-            sn_flop_width: sy.stats.flop_width as usize,
-            sn_nnz_l: sy.shape.nnz_l,
-            sn_flops: sy.stats.flops,
-        };
-        if ulen > I {
-            return Err(ProblemError::WorkspaceTooSmall {
-                needed: 4 * ulen,
-                available: 4 * I,
-            });
-        }
-        if ftot > F {
-            return Err(ProblemError::WorkspaceTooSmall {
-                needed: 8 * ftot,
-                available: 8 * F,
-            });
-        }
-        self.layout = lay;
-        self.ready = true;
-        Ok(())
+        let sy = build_symbolic(problem, lay, &mut iw, scratch, self.amalg)?;
+        Ok((sy, ifix))
     }
 
     fn same_pattern(&mut self, p: &ConicProblem<'_>) -> bool {
@@ -1093,6 +1232,7 @@ fn layout_of(p: &ConicProblem<'_>) -> Layout {
         ns: 0,
         nrows: 0,
         supernodal: false,
+        narrow_maps: false,
         hash: pattern_hash(p),
     }
 }
@@ -1192,17 +1332,17 @@ fn build_symbolic(
                 for k in pm.colptr[j]..pm.colptr[j + 1] {
                     let r = pm.rowval[k];
                     orow[q] = r as u32;
-                    iw.map_p[k] = q as u32;
+                    iw.maps.set(MapSec::P, k, q as u32);
                     if r == j {
                         has_diag = true;
-                        iw.map_xdiag[j] = q as u32;
+                        iw.maps.set(MapSec::XDiag, j, q as u32);
                     }
                     q += 1;
                 }
             }
             if !has_diag {
                 orow[q] = j as u32;
-                iw.map_xdiag[j] = q as u32;
+                iw.maps.set(MapSec::XDiag, j, q as u32);
                 q += 1;
             }
             ocol[j + 1] = q as u32;
@@ -1214,20 +1354,20 @@ fn build_symbolic(
                 let i = c.start + local;
                 for e in rptr[i] as usize..rptr[i + 1] as usize {
                     orow[q] = rent[2 * e];
-                    iw.map_a[rent[2 * e + 1] as usize] = q as u32;
+                    iw.maps.set(MapSec::A, rent[2 * e + 1] as usize, q as u32);
                     q += 1;
                 }
                 match c.kind {
                     Kind::Zero | Kind::Nonneg => {
                         orow[q] = (n + i) as u32;
-                        iw.map_h[h] = q as u32;
+                        iw.maps.set(MapSec::H, h, q as u32);
                         h += 1;
                         q += 1;
                     }
                     Kind::Soc => {
                         for r in 0..=local {
                             orow[q] = (n + c.start + r) as u32;
-                            iw.map_h[h] = q as u32;
+                            iw.maps.set(MapSec::H, h, q as u32);
                             h += 1;
                             q += 1;
                         }
@@ -1352,8 +1492,14 @@ fn build_symbolic(
     let li_u32 = nnz_l.div_ceil(2);
     let nbits = dim.div_ceil(32);
     if 2 * li_u32 + dim + 1 + nbits > head.len() {
+        // The fixed part this factor needs: with `u32` maps when its positions do not fit
+        // `u16` (the setup would run again with those).
+        let wide = Layout {
+            narrow_maps: lay.narrow_maps && maps_fit_u16(dim, lay.nnz_k, nnz_l, false),
+            ..*lay
+        };
         return Err(ProblemError::WorkspaceTooSmall {
-            needed: 4 * (fixed + scalar_u32(dim, nnz_l)),
+            needed: 4 * (wide.fixed_u32() + scalar_u32(dim, nnz_l)),
             available: 4 * (fixed + tl),
         });
     }
@@ -1432,14 +1578,10 @@ fn build_symbolic(
 /// The value maps, which hold positions in the original KKT pattern after the pattern is
 /// built, composed with `qmap` (original position → where the value goes).
 fn compose_maps(iw: &mut IWs<'_>, qmap: &[u32]) {
-    for v in iw
-        .map_a
-        .iter_mut()
-        .chain(iw.map_p.iter_mut())
-        .chain(iw.map_xdiag.iter_mut())
-        .chain(iw.map_h.iter_mut())
-    {
-        *v = qmap.get(*v as usize).copied().unwrap_or(u32::MAX);
+    for i in 0..iw.maps.len() {
+        let v = iw.maps.get(i);
+        iw.maps
+            .put(i, qmap.get(v as usize).copied().unwrap_or(u32::MAX));
     }
 }
 
@@ -1776,6 +1918,22 @@ impl State<'_, '_> {
     /// `identity`) minus the static regularisation. The scalar factor overwrites its values,
     /// so this runs before every factorisation; it is a scatter of `nnz(KKT)` values.
     fn load_kkt(&mut self, fw: &mut FWs<'_>, iw: &IWs<'_>, identity: bool) {
+        if iw.maps.narrow {
+            self.load_kkt_with::<u16>(fw, iw.maps.sections(), iw.cones, identity);
+        } else {
+            self.load_kkt_with::<u32>(fw, iw.maps.sections(), iw.cones, identity);
+        }
+    }
+
+    /// [`State::load_kkt`] with the value maps of width `X` (`[A, P, primal diagonal, cone
+    /// blocks]`, [`Maps::sections`]).
+    fn load_kkt_with<X: Idx>(
+        &mut self,
+        fw: &mut FWs<'_>,
+        [map_a, map_p, map_xdiag, map_h]: [&[X]; 4],
+        table: &[u32],
+        identity: bool,
+    ) {
         self.identity = identity;
         let mut v = Vals {
             kx: &mut *fw.kx,
@@ -1785,14 +1943,14 @@ impl State<'_, '_> {
         };
         v.zero();
         if let Some(p) = &self.pr.p {
-            for (&t, &pv) in iw.map_p.iter().zip(p.nzval) {
-                if let Some(slot) = v.at(t) {
+            for (&t, &pv) in map_p.iter().zip(p.nzval) {
+                if let Some(slot) = v.at(t.at()) {
                     *slot += pv;
                 }
             }
         }
-        for &t in iw.map_xdiag.iter() {
-            if let Some(slot) = v.at(t) {
+        for &t in map_xdiag {
+            if let Some(slot) = v.at(t.at()) {
                 *slot += self.reg;
             }
         }
@@ -1801,22 +1959,18 @@ impl State<'_, '_> {
             let dj = self.d[j];
             let (lo, hi) = (a.colptr[j], a.colptr[j + 1]);
             let (rows, vals) = (&a.rowval[lo..hi], &a.nzval[lo..hi]);
-            for ((&i, &av), &t) in rows
-                .iter()
-                .zip(vals)
-                .zip(iw.map_a.get(lo..hi).unwrap_or(&[]))
-            {
-                if let Some(slot) = v.at(t) {
+            for ((&i, &av), &t) in rows.iter().zip(vals).zip(map_a.get(lo..hi).unwrap_or(&[])) {
+                if let Some(slot) = v.at(t.at()) {
                     *slot = self.e[i] * av * dj;
                 }
             }
         }
         let mut h = 0usize;
         let reg = self.reg;
-        for (k, c) in self.cones(iw.cones).enumerate() {
-            let map = iw.map_h.get(h..h + c.h_entries()).unwrap_or(&[]);
+        for (k, c) in self.cones(table).enumerate() {
+            let map = map_h.get(h..h + c.h_entries()).unwrap_or(&[]);
             let mut put = |t: usize, diag: bool, val: f64| {
-                if let Some(slot) = map.get(t).and_then(|&t| v.at(t)) {
+                if let Some(slot) = map.get(t).and_then(|&t| v.at(t.at())) {
                     *slot = if diag { val - reg } else { val };
                 }
             };
@@ -2609,8 +2763,7 @@ impl Vals<'_> {
     }
 
     #[inline(always)]
-    fn at(&mut self, t: u32) -> Option<&mut f64> {
-        let t = t as usize;
+    fn at(&mut self, t: usize) -> Option<&mut f64> {
         if self.supernodal {
             self.kx.get_mut(t)
         } else if t < self.lx.len() {

@@ -541,9 +541,12 @@ fn layout_matches_const_fn_sizes() {
             lay.nnz_a,
             lay.nnz_p,
             lay.nh,
-            req.factor_u32_len
+            req.factor_u32_len,
+            req.narrow_maps
         )
     );
+    // A problem this small keeps its value maps in 16 bits.
+    assert!(req.narrow_maps && lay.narrow_maps);
     // The integer views (`u16` arrays packed two per `u32`) take exactly the fixed part the
     // size functions count, so the factor's structure starts where `fixed_u32` says.
     let mut ibuf = [0u32; 256];
@@ -551,7 +554,8 @@ fn layout_matches_const_fn_sizes() {
     assert_eq!(256 - iw.tail.len(), lay.fixed_u32());
     assert_eq!(iw.perm.len(), lay.dim);
     assert_eq!(iw.iperm.len(), lay.dim);
-    assert_eq!(iw.map_h.len(), lay.nh);
+    assert_eq!(iw.maps.len(), lay.nnz_a + lay.nnz_p + lay.n + lay.nh);
+    assert_eq!(iw.maps.sections::<u16>()[MapSec::H as usize].len(), lay.nh);
     // The inverse ordering (in the solver's own workspace) is the ordering's inverse.
     let iw = IWs::carve(&mut solver.ibuf, &lay);
     for (k, &o) in iw.perm.iter().enumerate() {
