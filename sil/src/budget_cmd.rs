@@ -235,8 +235,8 @@ pub struct PairedSolve {
 
 /// A [`ConicSolver`] that solves every problem with the embedded solver (whose answer it
 /// returns), with the Clarabel adapter and with parametric Clarabel, timing each (one
-/// untimed warm-up round, then [`TIMING_REPS`] timed rounds that call the three in turn,
-/// each one's fastest kept: [`fastest_interleaved`]). The embedded setup of the first
+/// untimed warm-up round, then five timed rounds that call the three in turn, each one's
+/// fastest kept). The embedded setup of the first
 /// problem is timed apart, before its solves.
 pub struct Paired<'a> {
     /// The embedded solver (its answers drive the planner).
