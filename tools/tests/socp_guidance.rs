@@ -235,6 +235,9 @@ fn ordering_against_amd(nodes: usize) {
     solver.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
     let r = solver.requirement();
     assert!(!r.supernodal, "the guidance SOCPs get the scalar factor");
+    // Their value maps fit 16 bits (nnz(L) + n + m: 16 596 at K = 30, 27 896 at K = 50).
+    assert!(r.narrow_maps, "K = {nodes}: {r:?}");
+    assert!(r.nnz_l + p.n + p.m <= usize::from(u16::MAX));
     let cols = kkt_upper_pattern(&p.view());
     assert_eq!(
         cols.iter().map(Vec::len).sum::<usize>() + cols.len(),
