@@ -195,6 +195,14 @@ pub fn largest_nodes_within(rows: &[NodeWorkspace], kib: usize) -> Option<usize>
 /// The issue 9 speed target: the embedded solver at least this many times faster.
 pub const TARGET_SPEEDUP: f64 = 3.0;
 
+/// The issue 9 memory target: the solver workspace of the nominal guidance SOCP at
+/// [`TARGET_NODES`] nodes within this many KiB (reported, not gated: the gated limits are
+/// `budgets.toml`'s).
+pub const TARGET_WORKSPACE_KIB: usize = 256;
+
+/// The node count of the issue 9 memory target.
+pub const TARGET_NODES: usize = 50;
+
 /// Timed solves of each SOCP per backend, after one untimed warm-up, in rounds that
 /// interleave the backends; the fastest counts (the least disturbed by the host).
 const TIMING_REPS: usize = 5;
@@ -620,6 +628,18 @@ pub fn run(opts: &BudgetOptions) -> anyhow::Result<bool> {
         .map(|r| format!("K {} {:.0} KiB", r.nodes, r.bytes as f64 / 1024.0))
         .collect();
     eprintln!("  {}", sample.join(", "));
+    if let Some(r) = by_nodes.iter().find(|r| r.nodes == TARGET_NODES) {
+        let kib = r.bytes as f64 / 1024.0;
+        let verdict = if r.bytes <= TARGET_WORKSPACE_KIB * 1024 {
+            "met"
+        } else {
+            "not met"
+        };
+        eprintln!(
+            "  issue 9 target: K = {TARGET_NODES} within {TARGET_WORKSPACE_KIB} KiB: {kib:.1} KiB, {verdict} ({:.2}x the target)",
+            kib / TARGET_WORKSPACE_KIB as f64
+        );
+    }
     for e in &report.exceeded {
         eprintln!("BUDGET EXCEEDED: {e}");
     }

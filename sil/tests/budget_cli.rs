@@ -83,6 +83,20 @@ fn committed_budgets_hold_and_a_tight_limit_fails() {
         }
     }
 
+    // The human summary states the issue's memory target against the K = 50 figure.
+    let k50 = report["memory_bytes"]["solver_workspace_needed_k50"]
+        .as_u64()
+        .unwrap();
+    let verdict = if k50 <= 256 * 1024 { "met" } else { "not met" };
+    let line = format!(
+        "issue 9 target: K = 50 within 256 KiB: {:.1} KiB, {verdict}",
+        k50 as f64 / 1024.0
+    );
+    assert!(
+        String::from_utf8_lossy(&ok.stderr).contains(&line),
+        "{line}"
+    );
+
     // The solver comparison: one cold guidance call per node count, every SOCP solved by
     // both backends on the same problem, and the next call one update period later. The
     // times are reported, never asserted; what is asserted is that the comparison is of
