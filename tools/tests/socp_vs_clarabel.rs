@@ -13,7 +13,9 @@
 //!   within twice the distance of Clarabel's default-tolerance solution (`x_ok`).
 #![allow(clippy::unwrap_used)]
 
-use fsw::solver::{ClarabelSolver, ConicSolver, IpmSolver, SolveStatus, SolverSettings};
+use fsw::solver::{
+    ClarabelSolver, ConicSolver, IpmSolver, Requirement, SolveStatus, SolverSettings,
+};
 use tools::socp::cbf::OwnedProblem;
 use tools::socp::problems;
 
@@ -463,13 +465,6 @@ fn supernodal_factor_solves_the_random_and_powered_descent_problems() {
 /// result matches Clarabel and the scalar factor.
 #[test]
 fn dense_block_socps_take_the_supernodal_factor_and_match_clarabel() {
-    use fsw::solver::ipm::Amalgamation;
-    let mut e = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 17 }>::new());
-    let mut sc = Box::new(IpmSolver::<{ 1 << 17 }, { 1 << 17 }>::new());
-    sc.set_amalgamation(Amalgamation {
-        min_flop_width: f64::INFINITY,
-        ..Amalgamation::DEFAULT
-    });
     for (seed, n, cones, q) in [
         (1u64, 60usize, 8usize, 20usize),
         (2, 40, 4, 30),
@@ -477,30 +472,55 @@ fn dense_block_socps_take_the_supernodal_factor_and_match_clarabel() {
     ] {
         let p = problems::dense_socp(seed, n, cones, q);
         let tag = format!("seed {seed}, n = {n}, {cones} × SOC({q})");
-        let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
-        let i = e.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
-        let req = e.requirement();
-        assert!(req.supernodal, "{tag}: {req:?}");
+        let both = solved_by_both_factors(&p);
+        let [(true, sn, f_sn), (false, _, f_scalar)] = both.as_slice() else {
+            panic!("{tag}: {both:?}");
+        };
         assert!(
-            req.sn_flop_width >= 16 && req.max_supernode >= n / 2,
-            "{tag}: {req:?}"
+            sn.sn_flop_width >= 16 && sn.max_supernode >= n / 2,
+            "{tag}: {sn:?}"
         );
-        let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
-        let r = sc.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
-        assert!(!sc.requirement().supernodal);
-        let c = clarabel(&p);
-        assert_eq!(i.status, SolveStatus::Solved, "{tag}");
-        assert_eq!(r.status, SolveStatus::Solved, "{tag}");
-        assert_eq!(c.status, SolveStatus::Solved, "{tag}");
-        assert!(
-            rel(i.objective, c.objective) < 1e-6,
-            "{tag}: {} vs {}",
-            i.objective,
-            c.objective
-        );
-        assert!(rel(i.objective, r.objective) < 1e-6, "{tag}");
-        assert!(i.primal_residual < 1e-7, "{tag}");
+        assert!(rel(*f_sn, *f_scalar) < 1e-6, "{tag}");
     }
+}
+
+/// Solves `p` with the supernodal factor and with the scalar one (the default rule, then a
+/// rule that takes no supernodes), asserts that each ends `Solved` like Clarabel (objective
+/// to 1e-6, primal residual below 1e-7) and returns, per factor, whether it is the
+/// supernodal one, the solver's sizes and the objective, for the caller's own checks.
+fn solved_by_both_factors(p: &OwnedProblem) -> Vec<(bool, Requirement, f64)> {
+    use fsw::solver::ipm::Amalgamation;
+    let c = clarabel(p);
+    assert_eq!(c.status, SolveStatus::Solved);
+    let scalar_only = Amalgamation {
+        min_flop_width: f64::INFINITY,
+        ..Amalgamation::DEFAULT
+    };
+    [(Amalgamation::DEFAULT, true), (scalar_only, false)]
+        .into_iter()
+        .map(|(rule, supernodal)| {
+            let mut e = Box::new(IpmSolver::<{ 1 << 19 }, { 1 << 19 }>::new());
+            e.set_amalgamation(rule);
+            let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
+            let i = e.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
+            let req = e.requirement();
+            let tag = format!("supernodal {supernodal}: {req:?}");
+            assert_eq!(req.supernodal, supernodal, "{tag}");
+            assert_eq!(i.status, SolveStatus::Solved, "{tag}");
+            assert!(
+                rel(i.objective, c.objective) < 1e-6,
+                "{tag}: {} vs {}",
+                i.objective,
+                c.objective
+            );
+            assert!(i.primal_residual < 1e-7, "{tag}");
+            println!(
+                "nnz_kkt {}, nnz_l {}, supernodal {supernodal}: {} iterations, objective {} (Clarabel {})",
+                req.nnz_kkt, req.nnz_l, i.iterations, i.objective, c.objective
+            );
+            (supernodal, req, i.objective)
+        })
+        .collect()
 }
 
 /// More stored KKT entries than 16 bits count (the solver's row indices and ordering are
@@ -509,41 +529,12 @@ fn dense_block_socps_take_the_supernodal_factor_and_match_clarabel() {
 /// both factors, and matches Clarabel.
 #[test]
 fn a_problem_with_more_kkt_entries_than_sixteen_bits_count_is_solved_by_both_factors() {
-    use fsw::solver::ipm::{Amalgamation, MAX_SIZE};
+    use fsw::solver::ipm::MAX_SIZE;
     let p = problems::dense_socp(4, 240, 8, 60);
-    let c = clarabel(&p);
-    assert_eq!(c.status, SolveStatus::Solved);
-    for (rule, supernodal) in [
-        (Amalgamation::DEFAULT, true),
-        (
-            Amalgamation {
-                min_flop_width: f64::INFINITY,
-                ..Amalgamation::DEFAULT
-            },
-            false,
-        ),
-    ] {
-        let mut e = Box::new(IpmSolver::<{ 1 << 19 }, { 1 << 19 }>::new());
-        e.set_amalgamation(rule);
-        let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
-        let i = e.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
-        let req = e.requirement();
+    for (supernodal, req, _) in solved_by_both_factors(&p) {
         let tag = format!("supernodal {supernodal}: {req:?}");
-        assert_eq!(req.supernodal, supernodal, "{tag}");
         assert!(req.nnz_kkt > MAX_SIZE && p.n + p.m < MAX_SIZE, "{tag}");
         assert!(!req.narrow_maps, "{tag}");
-        assert_eq!(i.status, SolveStatus::Solved, "{tag}");
-        assert!(
-            rel(i.objective, c.objective) < 1e-6,
-            "{tag}: {} vs {}",
-            i.objective,
-            c.objective
-        );
-        assert!(i.primal_residual < 1e-7, "{tag}");
-        println!(
-            "nnz_kkt {}, nnz_l {}, supernodal {supernodal}: {} iterations, objective {} (Clarabel {})",
-            req.nnz_kkt, req.nnz_l, i.iterations, i.objective, c.objective
-        );
     }
 }
 
@@ -555,28 +546,11 @@ fn a_problem_with_more_kkt_entries_than_sixteen_bits_count_is_solved_by_both_fac
 /// stay 16-bit on the same problem.
 #[test]
 fn a_factor_too_large_for_sixteen_bit_value_maps_is_set_up_again_with_wide_maps() {
-    use fsw::solver::ipm::{Amalgamation, maps_fit_u16};
+    use fsw::solver::ipm::maps_fit_u16;
     let p = problems::dense_socp(4, 240, 8, 40);
-    let c = clarabel(&p);
-    assert_eq!(c.status, SolveStatus::Solved);
     let dim = p.n + p.m;
-    for (rule, supernodal) in [
-        (Amalgamation::DEFAULT, true),
-        (
-            Amalgamation {
-                min_flop_width: f64::INFINITY,
-                ..Amalgamation::DEFAULT
-            },
-            false,
-        ),
-    ] {
-        let mut e = Box::new(IpmSolver::<{ 1 << 19 }, { 1 << 19 }>::new());
-        e.set_amalgamation(rule);
-        let (mut x, mut s, mut z) = (vec![0.0; p.n], vec![0.0; p.m], vec![0.0; p.m]);
-        let i = e.solve(&p.view(), &mut x, &mut s, &mut z).unwrap();
-        let req = e.requirement();
+    for (supernodal, req, _) in solved_by_both_factors(&p) {
         let tag = format!("supernodal {supernodal}: {req:?}");
-        assert_eq!(req.supernodal, supernodal, "{tag}");
         assert!(req.nnz_kkt <= usize::from(u16::MAX), "{tag}");
         if supernodal {
             assert!(req.narrow_maps, "{tag}");
@@ -589,13 +563,5 @@ fn a_factor_too_large_for_sixteen_bit_value_maps_is_set_up_again_with_wide_maps(
             maps_fit_u16(dim, req.nnz_kkt, req.nnz_l, supernodal),
             "{tag}"
         );
-        assert_eq!(i.status, SolveStatus::Solved, "{tag}");
-        assert!(
-            rel(i.objective, c.objective) < 1e-6,
-            "{tag}: {} vs {}",
-            i.objective,
-            c.objective
-        );
-        assert!(i.primal_residual < 1e-7, "{tag}");
     }
 }
