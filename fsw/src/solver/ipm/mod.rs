@@ -903,8 +903,9 @@ impl<const F: usize, const I: usize> IpmSolver<F, I> {
         // The value maps are `u16` when every position fits. Whether the scalar factor's do
         // depends on nnz(L), known only after the symbolic factorisation: when it is too
         // large, the setup runs again with `u32` maps (deterministic, so with the same
-        // ordering and factor; guidance SOCPs always fit).
-        lay.narrow_maps = maps_fit_u16(lay.dim, lay.nnz_k, 0, true);
+        // ordering and factor; guidance SOCPs always fit). The first try needs only the
+        // positions the setup writes first, into the `nnz_k` KKT entries.
+        lay.narrow_maps = lay.nnz_k <= usize::from(u16::MAX);
         let (sy, ifix) = loop {
             let (sy, ifix) = self.symbolic(problem, &lay)?;
             let nnz_l = if sy.supernodal {
@@ -1494,12 +1495,12 @@ fn build_symbolic(
     if 2 * li_u32 + dim + 1 + nbits > head.len() {
         // The fixed part this factor needs: with `u32` maps when its positions do not fit
         // `u16` (the setup would run again with those).
-        let wide = Layout {
+        let final_lay = Layout {
             narrow_maps: lay.narrow_maps && maps_fit_u16(dim, lay.nnz_k, nnz_l, false),
             ..*lay
         };
         return Err(ProblemError::WorkspaceTooSmall {
-            needed: 4 * (wide.fixed_u32() + scalar_u32(dim, nnz_l)),
+            needed: 4 * (final_lay.fixed_u32() + scalar_u32(dim, nnz_l)),
             available: 4 * (fixed + tl),
         });
     }
